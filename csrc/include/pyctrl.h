@@ -1,0 +1,81 @@
+/*
+ * pyctrl.h - the public C ABI of libpyctrl.
+ *
+ * libpyctrl lets a simulation (Modelica-generated code, pyctrl-sim, an FMU,
+ * any C program) call a controller written in Python. The controller lives
+ * in memory behind an opaque handle for the whole simulation: the embedded
+ * interpreter starts once per process and is never finalized.
+ *
+ * Every function may be called from any thread; each takes and releases
+ * the Python GIL itself. Calls on the same handle are serialised.
+ *
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#ifndef PYCTRL_H
+#define PYCTRL_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(_WIN32)
+#  if defined(PYCTRL_BUILDING)
+#    define PYCTRL_API __declspec(dllexport)
+#  else
+#    define PYCTRL_API __declspec(dllimport)
+#  endif
+#else
+#  define PYCTRL_API __attribute__((visibility("default")))
+#endif
+
+/** Opaque handle of one live controller. */
+typedef struct pyctrl_controller pyctrl_controller;
+
+/**
+ * Create a controller.
+ *
+ * @param target   "package.module:Name" (a class, instantiated once with the
+ *                 settings as keyword arguments, whose exchange(t, u) is
+ *                 called at each exchange; or a function called as f(t, u)),
+ *                 or the name of a registered controller (entry-point group
+ *                 "pyctrl.controllers").  Copied; need not outlive the call.
+ * @param settings a JSON object as text; NULL, "" or "{}" mean none.
+ * @param nu       number of inputs passed to each exchange (0 ... 1000000).
+ * @param ny       number of outputs expected from each exchange.
+ * @return the handle, or NULL on failure (see pyctrl_last_error()).
+ */
+PYCTRL_API pyctrl_controller *pyctrl_new(const char *target, const char *settings, int nu, int ny);
+
+/**
+ * Call the controller once.
+ *
+ * @param c     handle from pyctrl_new()
+ * @param time  simulation time in seconds
+ * @param u     -> nu inputs (may be NULL only if nu == 0)
+ * @param nu    must equal the nu given to pyctrl_new()
+ * @param y     <- ny outputs (may be NULL only if ny == 0); left untouched on failure
+ * @param ny    must equal the ny given to pyctrl_new()
+ * @return 0 on success, non-zero on failure (see pyctrl_last_error()).
+ *         After a failure the handle stays usable and must still be freed.
+ */
+PYCTRL_API int pyctrl_exchange(pyctrl_controller *c, double time, const double *u, int nu, double *y, int ny);
+
+/**
+ * The message of the last failure in the calling thread: what failed, for
+ * which target, at which simulation time, with the Python exception and its
+ * traceback.  Never NULL; "" if nothing failed yet.  Valid until the next
+ * pyctrl call in the same thread.
+ */
+PYCTRL_API const char *pyctrl_last_error(void);
+
+/**
+ * Close the controller (its close() method, if any, is called) and free the
+ * handle.  NULL is accepted.  Never finalizes the interpreter.
+ */
+PYCTRL_API void pyctrl_free(pyctrl_controller *c);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* PYCTRL_H */

@@ -1,0 +1,18 @@
+# libpyctrl: the embedded-CPython controller library (ABI in csrc/include/pyctrl.h).
+add_library(pyctrl SHARED pyctrl.c error.c handles.c)
+target_include_directories(pyctrl PUBLIC ${PROJECT_SOURCE_DIR}/csrc/include)
+target_compile_definitions(pyctrl PRIVATE PYCTRL_BUILDING
+  PYCTRL_DEFAULT_PYTHON="${Python_EXECUTABLE}"
+  PYCTRL_VERSION="${PROJECT_VERSION}")
+# Link libpython itself: a host that is not Python (an OpenModelica
+# executable) then needs no LD_PRELOAD, and numpy's extension modules find
+# the interpreter's symbols.
+target_link_libraries(pyctrl PRIVATE Python::Python Threads::Threads ${CMAKE_DL_LIBS} m)
+install(TARGETS pyctrl LIBRARY DESTINATION ${PYCTRL_INSTALL_LIBDIR})
+
+# Where Modelica tools look: LibraryDirectory = modelica://PyCtrl/Resources/Library.
+# The dev build keeps the in-tree package usable with loadFile().
+add_custom_command(TARGET pyctrl POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${PYCTRL_MODELICA_DIR}/Resources/Library/linux64
+  COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:pyctrl> ${PYCTRL_MODELICA_DIR}/Resources/Library/linux64/
+  COMMAND ${CMAKE_COMMAND} -E copy ${PROJECT_SOURCE_DIR}/csrc/include/pyctrl.h ${PYCTRL_MODELICA_DIR}/Resources/Include/pyctrl.h)
