@@ -67,4 +67,5 @@ install(FILES csrc/include/pyctrl.h DESTINATION ${PYCTRL_INSTALL_MODELICA}/PyCtr
 
 if(PYCTRL_TESTS)
   add_subdirectory(tests/c)
+  add_subdirectory(bench)
 endif()
