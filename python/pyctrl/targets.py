@@ -70,7 +70,9 @@ def resolve(target):
             f"({', '.join(sorted(registered()))})")
     target = target.strip()
     if ":" not in target:
-        known = registered()
+        # Built-ins first: scanning every installed package's entry points
+        # costs a millisecond, and OpenModelica may construct often.
+        known = BUILTINS if target in BUILTINS else registered()
         if target not in known:
             raise TargetError(
                 f"controller target {target!r} is neither 'package.module:Name' (no colon) nor a "

@@ -1,0 +1,233 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""The ``pyctrl`` command line (console script ``pyctrl = pyctrl.cli:main``) and ``pyctrl-sim``.
+
+Each subcommand is a :class:`Command` (name, help, a function that adds its
+arguments, a function that runs it) living in the module of its feature.
+:data:`COMMANDS` is the one list of them, as "module:attribute" strings, so
+a new feature adds one line here and keeps its code in its own module:
+
+    "pyctrl.bench.cli:COMMAND"      -> pyctrl bench ...
+    "pyctrl.fmu.cli:COMMAND"        -> pyctrl fmu export ...  (nested subparsers in its configure)
+
+The modules are imported to build the parser, so their top level must stay
+light; heavy imports (numpy, cffi, the C libraries) belong inside run().
+"""
+import argparse
+import importlib
+import json
+import os
+import sys
+from dataclasses import dataclass
+from typing import Callable
+
+
+@dataclass(frozen=True)
+class Command:
+    """One ``pyctrl`` subcommand."""
+
+    name: str
+    help: str
+    configure: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+    description: str = ""
+
+
+#: Every subcommand, in the order ``pyctrl --help`` lists them.
+COMMANDS = [
+    "pyctrl.cli:INFO",
+    "pyctrl.cli:SIMULATE",
+]
+
+
+def _load_command(spec):
+    module_name, _, attr = spec.partition(":")
+    return getattr(importlib.import_module(module_name), attr)
+
+
+# ---------------------------------------------------------------- pyctrl info
+
+def _info_configure(parser):
+    parser.add_argument("--indent", type=int, default=2, help="JSON indentation (default 2)")
+
+
+def info():
+    """The facts ``pyctrl info`` prints, as a dict; missing parts are None, with the reason in "problems"."""
+    from . import __version__, _paths
+
+    problems = {}
+
+    def where(key, locate):
+        try:
+            return str(locate())
+        except FileNotFoundError as e:
+            problems[key] = str(e)
+            return None
+
+    return {
+        "version": __version__,
+        "package": str(_paths.PACKAGE_DIR),
+        "libpyctrl": where("libpyctrl", _paths.libpyctrl_path),
+        "libpyctrl_sim": where("libpyctrl_sim", _paths.libpyctrl_sim_path),
+        "pyctrl_sim": where("pyctrl_sim", _paths.sim_executable),
+        "include_dir": where("include_dir", _paths.include_dir),
+        "modelica_package": where("modelica_package", _paths.modelica_package),
+        # The interpreter running this command is the environment libpyctrl
+        # embeds when a simulation is started from here; PYCTRL_PYTHON
+        # overrides it for hosts that are not Python.
+        "python_executable": sys.executable,
+        "python_prefix": sys.prefix,
+        "python_version": sys.version.split()[0],
+        "pyctrl_python_override": os.environ.get("PYCTRL_PYTHON"),
+        "problems": problems,
+    }
+
+
+def _info_run(args):
+    facts = info()
+    print(json.dumps(facts, indent=args.indent))
+    for message in facts["problems"].values():
+        print(message, file=sys.stderr)
+    # Non-zero when something is missing, so scripts can check an install.
+    return 1 if facts["problems"] else 0
+
+
+INFO = Command(
+    name="info",
+    help="print versions and where the libraries, headers and Modelica package are (JSON)",
+    description="Print, as JSON, the pyctrl version, the paths of libpyctrl, libpyctrl_sim, "
+                "pyctrl-sim, the C headers and the PyCtrl Modelica package, and the Python "
+                "interpreter (executable, prefix) that simulations started from here embed. "
+                "Exits with status 1 if a part is missing.",
+    configure=_info_configure,
+    run=_info_run,
+)
+
+
+# ------------------------------------------------------------ pyctrl simulate
+
+def _param(text):
+    name, sep, value = text.partition("=")
+    if not sep or not name.strip():
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    try:
+        return name.strip(), float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"value of {name.strip()!r} is not a number: {value!r}") from None
+
+
+def _json_object(text):
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise argparse.ArgumentTypeError(f"not valid JSON ({e.msg} at column {e.colno}): {text!r}") from None
+    if not isinstance(value, dict):
+        raise argparse.ArgumentTypeError(f"must be a JSON object like '{{\"low\": 20}}', got {text!r}")
+    return text
+
+
+def _simulate_configure(parser):
+    parser.add_argument("model", metavar="MODEL", help="model name known to pyctrl-sim, e.g. room (the HysteresisRoom)")
+    parser.add_argument("--controller", "-c", required=True, metavar="TARGET",
+                        help="'native:<name>', 'package.module:Name' or a registered name (e.g. hysteresis)")
+    parser.add_argument("--settings", "-s", type=_json_object, default=None, metavar="JSON",
+                        help="controller settings as a JSON object, e.g. '{\"low\": 20, \"high\": 21}'")
+    parser.add_argument("--period", type=float, required=True, metavar="S", help="controller sample period (s)")
+    parser.add_argument("--stop-time", type=float, required=True, metavar="S", help="end of the simulation (s)")
+    parser.add_argument("--start-time", type=float, default=0.0, metavar="S",
+                        help="start of the simulation and first sample (s, default 0)")
+    parser.add_argument("--rtol", type=float, default=1e-6, help="solver relative tolerance (default 1e-6)")
+    parser.add_argument("--param", "-p", type=_param, action="append", default=[], metavar="NAME=VALUE",
+                        help="override a model parameter; repeat for several")
+    parser.add_argument("--output", "-o", required=True, metavar="FILE",
+                        help="CSV file to write ('-' for standard output)")
+
+
+def _simulate_run(args):
+    from .errors import SimulationError
+    from .simulate import simulate
+
+    to_stdout = args.output == "-"
+    try:
+        result = simulate(args.model, args.controller, args.settings,
+                          period=args.period, stop_time=args.stop_time, start_time=args.start_time,
+                          rtol=args.rtol, params=dict(args.param) or None,
+                          output=None if to_stdout else args.output)
+    except SimulationError as e:
+        print(f"pyctrl simulate: {e}", file=sys.stderr)
+        return 1
+    except FileNotFoundError as e:  # libpyctrl_sim not installed / built
+        print(f"pyctrl simulate: {e}", file=sys.stderr)
+        return 1
+    if to_stdout:
+        result.to_csv(sys.stdout)
+    return 0
+
+
+SIMULATE = Command(
+    name="simulate",
+    help="simulate a pyctrl-sim model under a controller and write the results as CSV",
+    description="Run MODEL in the pyctrl-sim harness in this process (a Python controller runs "
+                "in this interpreter) and write time and all model variables to --output as CSV.",
+    configure=_simulate_configure,
+    run=_simulate_run,
+)
+
+
+# --------------------------------------------------------------------- entry
+
+def build_parser():
+    from . import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="pyctrl", description="Python controllers in Modelica simulations.")
+    parser.add_argument("--version", action="version", version=f"pyctrl {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", title="commands")
+    for spec in COMMANDS:
+        command = _load_command(spec)
+        p = sub.add_parser(command.name, help=command.help, description=command.description or command.help)
+        command.configure(p)
+        p.set_defaults(_run=command.run)
+    return parser
+
+
+def main(argv=None):
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    run = getattr(args, "_run", None)
+    if run is None:
+        parser.print_help(sys.stderr)
+        return 2
+    try:
+        return run(args)
+    except BrokenPipeError:
+        # The reader went away (pyctrl info | head): not an error of ours.
+        # Point stdout at /dev/null so the interpreter's final flush is quiet.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
+
+
+def sim_main(argv=None):
+    """``pyctrl-sim``: replace this process with the C pyctrl-sim program, same arguments."""
+    from . import _paths
+
+    argv = sys.argv[1:] if argv is None else list(argv)
+    try:
+        exe = _paths.sim_executable()
+    except FileNotFoundError as e:
+        print(e, file=sys.stderr)
+        return 127
+    env = dict(os.environ)
+    # The program embeds Python; without an override it would embed the
+    # interpreter pyctrl was built against, not this environment (the one
+    # where pyctrl and the user's controllers are installed).
+    env.setdefault("PYCTRL_PYTHON", sys.executable)
+    try:
+        os.execve(str(exe), [str(exe)] + argv, env)
+    except OSError as e:
+        print(f"pyctrl-sim: cannot run {exe}: {e}", file=sys.stderr)
+        return 126
+    return 0  # not reached: execve replaced the process
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,103 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Hysteresis (two-point, on/off) controller, element for element.
+
+Must behave exactly like the C controller native:hysteresis of pyctrl-sim:
+for each input i at each exchange,
+
+    if u[i] < low:    on[i] = True
+    elif u[i] > high: on[i] = False      (otherwise on[i] is kept)
+    y[i] = 1.0 if on[i] else 0.0
+
+so a NaN input keeps the state.  It runs 10^4 to 10^7 times per
+simulation, so the settings are checked once in __init__ and the usual
+single-input case takes a pure-Python path (numpy's per-call overhead on a
+one-element array is several times the work).
+"""
+import math
+
+import numpy as np
+
+from ..controller import Controller
+from ..errors import SettingsError
+
+_ONE = np.ones(1, dtype=np.float64)
+_ZERO = np.zeros(1, dtype=np.float64)
+
+
+def _number(name, value):
+    # bool is an int in Python, but "low": true is a mistake, not 1.0.
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise SettingsError(f"Hysteresis: setting {name!r} must be a number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise SettingsError(f"Hysteresis: setting {name!r} must be finite, got {value!r}")
+    return value
+
+
+class Hysteresis(Controller):
+    """On below ``low``, off above ``high``, unchanged in between.
+
+    Settings: ``low`` (default 20.0), ``high`` (default 21.0), ``initial``
+    (the "on" state before the first exchange, default False).  Any number
+    of inputs; output i is 1.0 or 0.0 for input i.
+    """
+
+    SETTINGS = ("low", "high", "initial")
+
+    def __init__(self, low=20.0, high=21.0, initial=False, **unknown):
+        if unknown:
+            raise SettingsError(
+                f"Hysteresis: unknown setting(s) {', '.join(sorted(map(repr, unknown)))}; "
+                f"known: {', '.join(self.SETTINGS)}")
+        super().__init__()
+        low = _number("low", low)
+        high = _number("high", high)
+        if low >= high:
+            raise SettingsError(f"Hysteresis: low must be < high, got low={low!r} and high={high!r}")
+        if not isinstance(initial, (bool, np.bool_)):
+            raise SettingsError(f"Hysteresis: setting 'initial' must be true or false, got {initial!r}")
+        self.low = low
+        self.high = high
+        self.initial = bool(initial)
+        self._n = None          # number of inputs, fixed by the first exchange
+        self._state = self.initial   # state when n == 1
+        self._on = None         # bool array of states when n != 1
+
+    @property
+    def on(self):
+        """The current on/off states (a copy), or None before the first exchange."""
+        if self._n is None:
+            return None
+        if self._n == 1:
+            return np.array([self._state])
+        return self._on.copy()
+
+    def exchange(self, t, u):
+        n = self._n
+        if n == 1 and len(u) == 1:
+            x = u[0]
+            if x < self.low:
+                self._state = True
+            elif x > self.high:
+                self._state = False
+            return _ONE.copy() if self._state else _ZERO.copy()
+        return self._exchange_n(t, u)
+
+    def _exchange_n(self, t, u):
+        u = np.asarray(u, dtype=np.float64)
+        if u.ndim != 1:
+            raise ValueError(f"Hysteresis: inputs must be a flat sequence, got shape {u.shape}")
+        if self._n is None:
+            self._n = u.shape[0]
+            self._on = np.full(self._n, self.initial, dtype=bool)
+            if self._n == 1:
+                return self.exchange(t, u)
+        elif u.shape[0] != self._n:
+            raise ValueError(f"Hysteresis: got {u.shape[0]} inputs, but the first exchange had {self._n}")
+        # "below low: on; above high: off; else keep", written so that NaN
+        # (neither below nor above) keeps the state.
+        self._on = (u < self.low) | (self._on & ~(u > self.high))
+        return self._on.astype(np.float64)
+
+    def __repr__(self):
+        return f"Hysteresis(low={self.low!r}, high={self.high!r}, initial={self.initial!r})"

@@ -1,0 +1,255 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Run the pyctrl-sim harness in this process: pyctrl.simulate() and pyctrl.describe().
+
+libpyctrl_sim is loaded with cffi in ABI mode (no compiler needed at install
+or run time).  Because the harness runs inside this interpreter, a Python
+controller runs here too: libpyctrl sees that Python is already initialised
+and only takes the GIL around each exchange.  cffi releases the GIL for the
+duration of each C call, which is what lets libpyctrl take it again.
+"""
+import json
+import math
+import os
+import sys
+import threading
+import types
+
+import numpy as np
+
+from . import _paths
+from .errors import SimulationError
+
+# Kept identical to csrc/include/pyctrl_sim.h; ABI mode trusts these
+# declarations, so a mismatch would not be caught at load time.
+_CDEF = """
+typedef struct pyctrl_sim_result pyctrl_sim_result;
+int pyctrl_sim_run(const char *model, const char *controller, const char *settings,
+                   double start_time, double stop_time, double period, double rtol,
+                   const char *params, const char *output, pyctrl_sim_result **result);
+int pyctrl_sim_result_rows(const pyctrl_sim_result *r);
+int pyctrl_sim_result_cols(const pyctrl_sim_result *r);
+const char *pyctrl_sim_result_name(const pyctrl_sim_result *r, int col);
+const double *pyctrl_sim_result_data(const pyctrl_sim_result *r);
+void pyctrl_sim_result_free(pyctrl_sim_result *r);
+int pyctrl_sim_result_stats(const pyctrl_sim_result *r, long *steps, long *rhs_evals, long *exchanges);
+const char *pyctrl_sim_last_error(void);
+const char *pyctrl_sim_describe(const char *model);
+"""
+
+_lock = threading.Lock()
+_ffi = None
+_lib = None
+
+
+def _load():
+    """Load libpyctrl_sim once per process; later calls reuse it."""
+    global _ffi, _lib
+    with _lock:
+        if _lib is None:
+            import cffi
+
+            path = _paths.libpyctrl_sim_path()
+            ffi = cffi.FFI()
+            ffi.cdef(_CDEF)
+            try:
+                lib = ffi.dlopen(str(path))
+            except OSError as e:
+                raise OSError(f"pyctrl.simulate: cannot load {path}: {e}") from e
+            _ffi, _lib = ffi, lib
+    return _ffi, _lib
+
+
+class Result:
+    """The table a simulation produced: one row per output instant.
+
+    ``names`` are the column names (the first is ``"time"``), ``data`` a
+    float64 array of shape (rows, len(names)).  ``result["T_a"]`` is one
+    column; ``result.time`` the time column.  ``stats`` holds the solver
+    and controller counters of the run ({"steps", "rhs_evals",
+    "exchanges"}) when the harness reported them, else None.
+    """
+
+    __slots__ = ("names", "data", "stats", "_index")
+
+    def __init__(self, names, data, stats=None):
+        names = [str(n) for n in names]
+        data = np.asarray(data, dtype=np.float64)
+        if data.ndim != 2 or data.shape[1] != len(names):
+            raise ValueError(f"Result: data of shape {data.shape} does not match {len(names)} column names")
+        self.names = names
+        self.data = data
+        self.stats = stats
+        self._index = {n: i for i, n in enumerate(names)}
+
+    def __getitem__(self, name):
+        try:
+            return self.data[:, self._index[name]]
+        except KeyError:
+            raise KeyError(f"no column {name!r} in the result; columns: {', '.join(self.names)}") from None
+
+    def __contains__(self, name):
+        return name in self._index
+
+    def __len__(self):
+        return self.data.shape[0]
+
+    @property
+    def time(self):
+        return self["time"] if "time" in self._index else self.data[:, 0]
+
+    def to_csv(self, file):
+        """Write the table as CSV (header line of names, values with full precision)."""
+        close = False
+        if isinstance(file, (str, os.PathLike)):
+            file = open(file, "w", encoding="utf-8", newline="")
+            close = True
+        try:
+            file.write(",".join(self.names) + "\n")
+            for row in self.data:
+                file.write(",".join(repr(float(v)) for v in row) + "\n")
+        finally:
+            if close:
+                file.close()
+
+    def __repr__(self):
+        return f"Result({len(self)} rows x {len(self.names)} columns: {', '.join(self.names)})"
+
+
+def _settings_text(settings):
+    if settings is None:
+        return None
+    if isinstance(settings, str):
+        return settings
+    if isinstance(settings, dict):
+        try:
+            return json.dumps(settings, allow_nan=False)
+        except (TypeError, ValueError) as e:
+            raise TypeError(f"pyctrl.simulate: settings cannot be written as JSON: {e}") from None
+    raise TypeError(f"pyctrl.simulate: settings must be a dict, a JSON string or None, "
+                    f"got {type(settings).__name__}")
+
+
+def _params_text(params):
+    """{"C_a": 1e6, "Q_h": 4000} -> "C_a=1000000.0,Q_h=4000.0" (what the harness parses)."""
+    if params is None:
+        return None
+    if isinstance(params, str):
+        return params
+    if not isinstance(params, dict):
+        raise TypeError(f"pyctrl.simulate: params must be a dict of name -> number, got {type(params).__name__}")
+    parts = []
+    for name, value in params.items():
+        if not isinstance(name, str) or not name or any(c in name for c in ",= \t\n"):
+            raise ValueError(f"pyctrl.simulate: parameter name {name!r} is not a plain identifier")
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise TypeError(f"pyctrl.simulate: parameter {name!r} must be a number, got {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ValueError(f"pyctrl.simulate: parameter {name!r} must be finite, got {value!r}")
+        # repr() keeps every digit, so the harness sees exactly this double.
+        parts.append(f"{name}={value!r}")
+    return ",".join(parts)
+
+
+def _text(ffi, ptr):
+    return "" if ptr == ffi.NULL else ffi.string(ptr).decode("utf-8", "replace")
+
+
+def _take_result(ffi, lib, handle):
+    """Copy a pyctrl_sim_result into a Result (the C memory is freed by the caller)."""
+    rows = lib.pyctrl_sim_result_rows(handle)
+    cols = lib.pyctrl_sim_result_cols(handle)
+    names = [_text(ffi, lib.pyctrl_sim_result_name(handle, j)) for j in range(cols)]
+    counters = ffi.new("long[3]")
+    stats = None
+    if lib.pyctrl_sim_result_stats(handle, counters, counters + 1, counters + 2) == 0:
+        stats = {"steps": int(counters[0]), "rhs_evals": int(counters[1]), "exchanges": int(counters[2])}
+    if rows <= 0 or cols <= 0:
+        return Result(names, np.empty((0, max(cols, 0)), dtype=np.float64), stats)
+    buf = ffi.buffer(lib.pyctrl_sim_result_data(handle), rows * cols * ffi.sizeof("double"))
+    # .copy(): the buffer dies with the C result.
+    data = np.frombuffer(buf, dtype=np.float64).reshape(rows, cols).copy()
+    return Result(names, data, stats)
+
+
+def _cstr(ffi, text, keep):
+    if text is None:
+        return ffi.NULL
+    p = ffi.new("char[]", text.encode("utf-8"))
+    keep.append(p)
+    return p
+
+
+def simulate(model, controller, settings=None, *, period, stop_time, start_time=0.0,
+             rtol=1e-6, params=None, output=None):
+    """Simulate ``model`` under ``controller`` and return the :class:`Result`.
+
+    model      name of a model compiled into pyctrl-sim, e.g. "room" (see :func:`describe`)
+    controller "native:<name>" for a C controller, or a Python target:
+               "package.module:Name" or a registered name such as "hysteresis";
+               Python controllers run in this interpreter
+    settings   controller settings: a dict (sent as JSON), JSON text, or None
+    period     controller sample period in s; first sample at start_time
+    stop_time, start_time  in s
+    rtol       CVODE relative tolerance
+    params     model parameter overrides, {"name": value}
+    output     if given, the harness also writes the table there as CSV
+
+    Raises pyctrl.errors.SimulationError with the harness' error text (for a
+    failing Python controller: its exception and traceback); its ``partial``
+    attribute holds the rows computed before the failure, or None.
+    """
+    ffi, lib = _load()
+    settings_text = _settings_text(settings)
+    params_text = _params_text(params)
+    output_text = None if output is None else os.fspath(output)
+    keep = []  # the char[] buffers must outlive the call
+    out = ffi.new("pyctrl_sim_result **")
+    rc = lib.pyctrl_sim_run(
+        _cstr(ffi, str(model), keep), _cstr(ffi, str(controller), keep), _cstr(ffi, settings_text, keep),
+        float(start_time), float(stop_time), float(period), float(rtol),
+        _cstr(ffi, params_text, keep), _cstr(ffi, output_text, keep), out)
+    # Read the message at once: it is per thread and the next call replaces it.
+    message = _text(ffi, lib.pyctrl_sim_last_error()) if rc != 0 else ""
+    handle = out[0]
+    result = None
+    if handle != ffi.NULL:
+        try:
+            result = _take_result(ffi, lib, handle)
+        finally:
+            lib.pyctrl_sim_result_free(handle)
+    if rc != 0:
+        if not message:
+            message = f"pyctrl.simulate: pyctrl_sim_run failed with code {rc} and gave no message"
+        raise SimulationError(message, partial=result if result is not None and len(result) else None)
+    if result is None:
+        raise SimulationError("pyctrl.simulate: pyctrl_sim_run succeeded but returned no result")
+    return result
+
+
+def describe(model):
+    """What pyctrl-sim knows about ``model`` (its inputs, outputs, parameters...), as a dict."""
+    ffi, lib = _load()
+    ptr = lib.pyctrl_sim_describe(str(model).encode("utf-8"))
+    if ptr == ffi.NULL:
+        message = _text(ffi, lib.pyctrl_sim_last_error()) or f"pyctrl.describe: unknown model {model!r}"
+        raise SimulationError(message)
+    text = _text(ffi, ptr)
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        raise SimulationError(f"pyctrl.describe: the harness returned invalid JSON for {model!r}: {e}") from None
+
+
+class _CallableModule(types.ModuleType):
+    """Lets ``pyctrl.simulate(...)`` work even after ``import pyctrl.simulate``.
+
+    That import makes the attribute ``simulate`` of the package this module
+    instead of the function; calling the module then calls the function.
+    """
+
+    def __call__(self, *args, **kwargs):
+        return simulate(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule

@@ -1,0 +1,25 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Shared pytest setup: make the fixture controllers (tests/fixtures) importable everywhere.
+
+They must be found by this process, by subprocesses (``pyctrl`` CLI runs)
+and by an interpreter that libpyctrl embeds, so tests/fixtures goes both on
+sys.path and on os.environ["PYTHONPATH"].
+"""
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+FIXTURES = str(Path(__file__).resolve().parent / "fixtures")
+
+if FIXTURES not in sys.path:
+    sys.path.insert(0, FIXTURES)
+_parts = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+if FIXTURES not in _parts:
+    os.environ["PYTHONPATH"] = os.pathsep.join([FIXTURES] + _parts)
+
+
+@pytest.fixture
+def fixtures_dir():
+    return Path(FIXTURES)
