@@ -159,7 +159,7 @@ static void start_python(void)
         return;
     failed:
         snprintf(python_error, sizeof python_error,
-                 "pyctrl: cannot start the embedded Python (executable '%s'): %s%s%s. "
+                 "pyctrl: cannot start the embedded Python (executable '%.1024s'): %.100s%s%.512s. "
                  "Set PYCTRL_PYTHON to the python of the environment pyctrl is installed in.",
                  exe, status.func ? status.func : "", status.func ? ": " : "",
                  status.err_msg ? status.err_msg : "unknown error");

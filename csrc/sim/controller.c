@@ -1,0 +1,63 @@
+/*
+ * controller.c - picks the controller implementation for a target string.
+ * "native:<name>" runs C code in this library; every other target goes
+ * through libpyctrl exactly as the Modelica ExternalObject does, so a
+ * pyctrl-sim run exercises the same pyctrl_new/exchange/free path.
+ *
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include "sim_internal.h"
+
+#include "pyctrl.h"
+
+#include <string.h>
+
+static void *python_create(const char *target, const char *settings, int nu, int ny)
+{
+    pyctrl_controller *c = pyctrl_new(target, settings, nu, ny);
+    if (c == NULL) {
+        sim_set_error("pyctrl_new(\"%s\") failed: %s", target, pyctrl_last_error());
+    }
+    return c;
+}
+
+static int python_exchange(void *h, double t, const double *u, int nu, double *y, int ny)
+{
+    return pyctrl_exchange(h, t, u, nu, y, ny);
+}
+
+static void python_destroy(void *h)
+{
+    pyctrl_free(h);
+}
+
+static const sim_controller_ops python_ops = {
+    "python",
+    python_create,
+    python_exchange,
+    pyctrl_last_error,
+    python_destroy,
+};
+
+/* Native controllers by name; a table so that adding one is one line. */
+static const struct {
+    const char *name;
+    const sim_controller_ops *ops;
+} natives[] = {
+    {"native:hysteresis", &sim_native_hysteresis_ops},
+};
+
+const sim_controller_ops *sim_controller_select(const char *target)
+{
+    size_t i;
+    if (strncmp(target, "native:", 7) != 0) {
+        return &python_ops;
+    }
+    for (i = 0; i < sizeof natives / sizeof natives[0]; i++) {
+        if (strcmp(natives[i].name, target) == 0) {
+            return natives[i].ops;
+        }
+    }
+    sim_set_error("pyctrl-sim: unknown native controller \"%s\" (known: native:hysteresis)", target);
+    return NULL;
+}

@@ -1,0 +1,297 @@
+/*
+ * main.c - the pyctrl-sim command line: parse arguments, install the
+ * SIGINT/SIGTERM handlers, run pyctrl_sim_run() and map its result to the
+ * exit status (0 ok, 1 run failed, 2 bad usage, 130 interrupted).
+ *
+ * Results go only to the --output file, never to stdout, so that Python
+ * controllers printing to stdout cannot corrupt them.
+ *
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+/* sigaction and clock_gettime are POSIX, not C99. */
+#define _POSIX_C_SOURCE 200809L
+
+#include "pyctrl_sim.h"
+
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define EXIT_RUN_FAILED 1
+#define EXIT_USAGE 2
+#define EXIT_INTERRUPTED 130
+
+static const char usage[] =
+    "usage: pyctrl-sim MODEL --controller TARGET [--settings JSON] --period S --stop-time S\n"
+    "                  [--start-time S] [--rtol R] [--param name=value ...] --output FILE [--stats]\n"
+    "       pyctrl-sim --list-models\n"
+    "       pyctrl-sim MODEL --describe\n"
+    "       pyctrl-sim --help\n"
+    "\n"
+    "Integrates MODEL with CVODE (BDF) and calls the controller every --period seconds\n"
+    "from --start-time (default 0) while t <= --stop-time, as Modelica's\n"
+    "when sample(startTime, samplePeriod) does.\n"
+    "\n"
+    "  --controller TARGET  native:hysteresis, or a Python target for pyctrl_new():\n"
+    "                       \"package.module:Name\" or a registered name (\"hysteresis\")\n"
+    "  --settings JSON      controller settings, a JSON object (default {})\n"
+    "  --period S           sample period in seconds (> 0)\n"
+    "  --start-time S       first sample and start of the integration (default 0)\n"
+    "  --stop-time S        end of the integration\n"
+    "  --rtol R             CVODE relative tolerance (default 1e-6; atol is 1e-8)\n"
+    "  --param name=value   override a model parameter (repeatable)\n"
+    "  --output FILE        result file: FILE.csv (flushed row by row) or FILE.mat\n"
+    "                       (Dymola/OpenModelica MATLAB v4 trajectory)\n"
+    "  --stats              print solver counters and run time to stderr\n"
+    "  --describe           print MODEL's variables as JSON\n"
+    "  --list-models        print the built-in model names\n"
+    "\n"
+    "Exit status: 0 success, 1 the run failed (controller or solver), 2 bad arguments,\n"
+    "130 stopped by SIGINT/SIGTERM (the output file is complete up to the last sample).\n";
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    pyctrl_sim_request_stop();
+}
+
+static int usage_error(const char *fmt, const char *a, const char *b)
+{
+    fputs("pyctrl-sim: ", stderr);
+    fprintf(stderr, fmt, a, b);
+    fputs("\n(see pyctrl-sim --help)\n", stderr);
+    return EXIT_USAGE;
+}
+
+static int parse_number(const char *option, const char *text, double *value)
+{
+    char *end;
+    errno = 0;
+    *value = strtod(text, &end);
+    if (end == text || *end != '\0' || errno == ERANGE || !isfinite(*value)) {
+        usage_error("%s expects a finite number, got \"%s\"", option, text);
+        return -1;
+    }
+    return 0;
+}
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int list_models(void)
+{
+    int i;
+    for (i = 0; i < pyctrl_sim_model_count(); i++) {
+        printf("%s\n", pyctrl_sim_model_name(i));
+    }
+    return 0;
+}
+
+static int known_model(const char *name)
+{
+    int i;
+    for (i = 0; i < pyctrl_sim_model_count(); i++) {
+        if (strcmp(pyctrl_sim_model_name(i), name) == 0) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    const char *model = NULL, *controller = NULL, *settings = NULL, *output = NULL;
+    double period = 0.0, start_time = 0.0, stop_time = 0.0, rtol = 1e-6;
+    int have_period = 0, have_stop = 0, describe = 0, stats = 0;
+    char *params = NULL;
+    size_t params_len = 0;
+    pyctrl_sim_result *result = NULL;
+    struct sigaction sa;
+    double t_begin;
+    int status = EXIT_USAGE;
+    int i, rc;
+
+    for (i = 1; i < argc; i++) {
+        const char *arg = argv[i];
+        const char *value = NULL;
+        char option[64];
+        const char *eq;
+
+        if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {
+            fputs(usage, stdout);
+            status = 0;
+            goto cleanup;
+        }
+        if (strcmp(arg, "--list-models") == 0) {
+            status = list_models();
+            goto cleanup;
+        }
+        if (strcmp(arg, "--describe") == 0) {
+            describe = 1;
+            continue;
+        }
+        if (strcmp(arg, "--stats") == 0) {
+            stats = 1;
+            continue;
+        }
+        if (strncmp(arg, "--", 2) != 0) {
+            if (model != NULL) {
+                status = usage_error("unexpected argument \"%s\" (the model is already \"%s\")", arg, model);
+                goto cleanup;
+            }
+            model = arg;
+            continue;
+        }
+        /* Options with a value: "--name value" or "--name=value". */
+        eq = strchr(arg, '=');
+        if (eq != NULL && (size_t)(eq - arg) < sizeof option) {
+            memcpy(option, arg, (size_t)(eq - arg));
+            option[eq - arg] = '\0';
+            value = eq + 1;
+        } else {
+            snprintf(option, sizeof option, "%s", arg);
+        }
+        if (strcmp(option, "--controller") != 0 && strcmp(option, "--settings") != 0 &&
+            strcmp(option, "--period") != 0 && strcmp(option, "--start-time") != 0 &&
+            strcmp(option, "--stop-time") != 0 && strcmp(option, "--rtol") != 0 &&
+            strcmp(option, "--param") != 0 && strcmp(option, "--output") != 0) {
+            status = usage_error("unknown option \"%s\"%s", arg, "");
+            goto cleanup;
+        }
+        if (value == NULL) {
+            if (i + 1 >= argc) {
+                status = usage_error("%s needs a value%s", option, "");
+                goto cleanup;
+            }
+            value = argv[++i];
+        }
+        if (strcmp(option, "--controller") == 0) {
+            controller = value;
+        } else if (strcmp(option, "--settings") == 0) {
+            settings = value;
+        } else if (strcmp(option, "--output") == 0) {
+            output = value;
+        } else if (strcmp(option, "--period") == 0) {
+            if (parse_number(option, value, &period) != 0) {
+                goto cleanup;
+            }
+            have_period = 1;
+        } else if (strcmp(option, "--start-time") == 0) {
+            if (parse_number(option, value, &start_time) != 0) {
+                goto cleanup;
+            }
+        } else if (strcmp(option, "--stop-time") == 0) {
+            if (parse_number(option, value, &stop_time) != 0) {
+                goto cleanup;
+            }
+            have_stop = 1;
+        } else if (strcmp(option, "--rtol") == 0) {
+            if (parse_number(option, value, &rtol) != 0) {
+                goto cleanup;
+            }
+        } else { /* --param: joined as "a=1,b=2" for pyctrl_sim_run */
+            size_t n = strlen(value);
+            char *bigger;
+            if (strchr(value, '=') == NULL || strchr(value, ',') != NULL) {
+                status = usage_error("--param expects name=value, got \"%s\"%s", value, "");
+                goto cleanup;
+            }
+            bigger = realloc(params, params_len + n + 2);
+            if (bigger == NULL) {
+                fputs("pyctrl-sim: out of memory\n", stderr);
+                goto cleanup;
+            }
+            params = bigger;
+            if (params_len > 0) {
+                params[params_len++] = ',';
+            }
+            memcpy(params + params_len, value, n + 1);
+            params_len += n;
+        }
+    }
+
+    if (model == NULL) {
+        status = usage_error("missing MODEL (one of --list-models)%s%s", "", "");
+        goto cleanup;
+    }
+    if (!known_model(model)) {
+        status = usage_error("unknown model \"%s\" (see pyctrl-sim --list-models)%s", model, "");
+        goto cleanup;
+    }
+    if (describe) {
+        const char *json = pyctrl_sim_describe(model);
+        if (json == NULL) {
+            fprintf(stderr, "%s\n", pyctrl_sim_last_error());
+            status = EXIT_RUN_FAILED;
+            goto cleanup;
+        }
+        printf("%s\n", json);
+        status = 0;
+        goto cleanup;
+    }
+    if (controller == NULL) {
+        status = usage_error("missing --controller TARGET (e.g. native:hysteresis)%s%s", "", "");
+        goto cleanup;
+    }
+    if (!have_period) {
+        status = usage_error("missing --period S%s%s", "", "");
+        goto cleanup;
+    }
+    if (!have_stop) {
+        status = usage_error("missing --stop-time S%s%s", "", "");
+        goto cleanup;
+    }
+    if (output == NULL || output[0] == '\0') {
+        status = usage_error("missing --output FILE (.csv or .mat); results are never written to stdout%s%s", "",
+                             "");
+        goto cleanup;
+    }
+
+    /* A flag, not an exit: the run stops at the next sample with a
+     * complete file.  No SA_RESTART so that blocking writes see EINTR
+     * rather than stalling the stop. */
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+
+    t_begin = now_seconds();
+    rc = pyctrl_sim_run(model, controller, settings, start_time, stop_time, period, rtol, params, output, &result);
+    if (stats && result != NULL) {
+        long steps = 0, nfe = 0, nex = 0;
+        pyctrl_sim_result_stats(result, &steps, &nfe, &nex);
+        fprintf(stderr, "pyctrl-sim: %d rows, %ld exchanges, %ld CVODE steps, %ld RHS evaluations, %.6f s\n",
+                pyctrl_sim_result_rows(result), nex, steps, nfe, now_seconds() - t_begin);
+    }
+    switch (rc) {
+    case PYCTRL_SIM_OK:
+        status = 0;
+        break;
+    case PYCTRL_SIM_EINVAL:
+        fprintf(stderr, "%s\n(see pyctrl-sim --help)\n", pyctrl_sim_last_error());
+        status = EXIT_USAGE;
+        break;
+    case PYCTRL_SIM_ESTOPPED:
+        fprintf(stderr, "%s\n", pyctrl_sim_last_error());
+        status = EXIT_INTERRUPTED;
+        break;
+    default:
+        fprintf(stderr, "%s\n", pyctrl_sim_last_error());
+        status = EXIT_RUN_FAILED;
+        break;
+    }
+
+cleanup:
+    pyctrl_sim_result_free(result);
+    free(params);
+    return status;
+}

@@ -1,0 +1,77 @@
+/*
+ * sim_internal.h - what the parts of libpyctrl_sim share: the per-thread
+ * error message, the controller ops table (native C or libpyctrl), the
+ * flat JSON settings parser and the result writers.  Not installed.
+ *
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#ifndef PYCTRL_SIM_INTERNAL_H
+#define PYCTRL_SIM_INTERNAL_H
+
+#include <stdarg.h>
+#include <stddef.h>
+
+/* ---- error.c ---- */
+
+/* printf-style; replaces the calling thread's message. */
+#if defined(__GNUC__)
+__attribute__((format(printf, 1, 2)))
+#endif
+void sim_set_error(const char *fmt, ...);
+void sim_clear_error(void);
+const char *sim_get_error(void);
+
+/* ---- controller.c: how the run loop talks to any controller ---- */
+
+typedef struct sim_controller_ops {
+    const char *kind;   /* "native" or "python", for messages */
+    /* Returns the handle or NULL with sim_set_error() called. */
+    void *(*create)(const char *target, const char *settings, int nu, int ny);
+    /* 0 on success; on failure the message is fetched with last_error. */
+    int (*exchange)(void *h, double t, const double *u, int nu, double *y, int ny);
+    const char *(*last_error)(void);
+    void (*destroy)(void *h); /* NULL-safe */
+} sim_controller_ops;
+
+/* The ops for target: "native:<name>" selects C code, anything else libpyctrl. */
+const sim_controller_ops *sim_controller_select(const char *target);
+
+/* ---- native_hysteresis.c ---- */
+
+extern const sim_controller_ops sim_native_hysteresis_ops;
+
+/* ---- flatjson.c: a JSON object whose values are numbers or booleans ---- */
+
+typedef struct sim_json_member {
+    char key[64];
+    double value;      /* true -> 1, false -> 0 */
+    int is_bool;
+} sim_json_member;
+
+/* Parse text (NULL or "" = empty object) into at most cap members.
+ * Returns the number of members, or -1 with sim_set_error() naming
+ * where ("<who>: settings ...") on anything that is not flat JSON of
+ * numbers/booleans. */
+int sim_json_parse_flat(const char *who, const char *text, sim_json_member *out, int cap);
+
+/* ---- writers.c ---- */
+
+typedef struct sim_writer sim_writer;
+
+/* Opens path (.csv: the file itself; .mat: path + ".tmp").  Returns NULL
+ * with sim_set_error() if the file cannot be created. */
+sim_writer *sim_writer_open(const char *path, int ncols, const char *const *names,
+                            const char *const *descriptions, int nparams,
+                            const char *const *param_names, const char *const *param_descriptions,
+                            const double *param_values);
+/* Called once per row; the CSV writer writes and flushes it, the .mat
+ * writer writes nothing until close (it needs the row count first). */
+int sim_writer_row(sim_writer *w, const double *row);
+/* Writes what is pending (the .mat file from all rows, then renames
+ * FILE.tmp to FILE) and frees w.  Returns 0 or -1 with sim_set_error().
+ * NULL-safe. */
+int sim_writer_close(sim_writer *w, const double *rows, int nrows);
+/* Closes without producing a result file (.mat: removes FILE.tmp). */
+void sim_writer_abort(sim_writer *w);
+
+#endif /* PYCTRL_SIM_INTERNAL_H */
