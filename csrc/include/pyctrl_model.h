@@ -25,7 +25,13 @@
  *    value reference = position in the table, causality and start come
  *    from the entry, unit and description are copied.
  *
- * Conventions: all values are doubles.  Every variable has a kind
+ * Models that need data from files (a weather file, occupant profiles)
+ * declare string parameters and a setup() that reads them into an instance
+ * block; the equations receive that block as `data` (NULL for models
+ * without setup).  The FMU wrapper maps string parameters to FMI String
+ * variables.
+ *
+ * Conventions: all numeric values are doubles.  Every variable has a kind
  * (parameter, state, input, output) and an index into the caller's array
  * of that kind.  An output whose name equals a state's name is that state
  * seen from outside (FMI would call it an alias): writers show it once.
@@ -82,12 +88,25 @@ typedef struct pyctrl_model {
     const int *commands;
     int n_commands;
 
+    /** Names and descriptions of string parameters (file paths), or NULL. */
+    const char *const *string_params;
+    const char *const *string_param_descriptions;
+    int n_string_params;
+
+    /** Optional (NULL if the model needs no data): read files named by the
+     *  string parameters (strings[i] for string_params[i]; "" if not set)
+     *  into a block the equations get as `data`.  0 on success, else a
+     *  message naming the file and what is wrong in err. */
+    int (*setup)(const double *p, const char *const *strings, void **data, char *err, int err_cap);
+    /** Free what setup() made; NULL-safe. */
+    void (*teardown)(void *data);
+
     /** x0 from the parameters (start values may depend on parameters). */
-    int (*initial_state)(const double *p, double t0, double *x0);
+    int (*initial_state)(const void *data, const double *p, double t0, double *x0);
     /** dx = der(x) = f(t, x, u). */
-    int (*derivatives)(const double *p, double t, const double *x, const double *u, double *dx);
+    int (*derivatives)(const void *data, const double *p, double t, const double *x, const double *u, double *dx);
     /** out = g(t, x, u). */
-    int (*outputs)(const double *p, double t, const double *x, const double *u, double *out);
+    int (*outputs)(const void *data, const double *p, double t, const double *x, const double *u, double *out);
 } pyctrl_model;
 
 /* ---- registry and helpers (csrc/models/registry.c); not exported ---- */
@@ -107,6 +126,9 @@ const pyctrl_model_var *pyctrl_model_var_find(const pyctrl_model *m, pyctrl_caus
 
 /** The variable of that causality and index, or NULL. */
 const pyctrl_model_var *pyctrl_model_var_at(const pyctrl_model *m, pyctrl_causality c, int index);
+
+/** Index of the string parameter called name, or -1. */
+int pyctrl_model_string_param_index(const pyctrl_model *m, const char *name);
 
 /** Set parameter name to value in p[]: 0 on success, -1 if there is no such parameter. */
 int pyctrl_model_set_parameter(const pyctrl_model *m, double *p, const char *name, double value);

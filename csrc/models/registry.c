@@ -89,3 +89,12 @@ int pyctrl_model_set_parameter(const pyctrl_model *m, double *p, const char *nam
     p[v->index] = value;
     return 0;
 }
+
+int pyctrl_model_string_param_index(const pyctrl_model *m, const char *name)
+{
+    int i;
+    for (i = 0; i < m->n_string_params; i++)
+        if (strcmp(m->string_params[i], name) == 0)
+            return i;
+    return -1;
+}

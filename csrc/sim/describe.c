@@ -137,6 +137,17 @@ static char *build(const pyctrl_model *m)
         }
         sb_json_string(&b, pyctrl_model_var_at(m, PYCTRL_INPUT, m->commands[i])->name);
     }
+    sb_str(&b, "], \"string_parameters\": [");
+    for (i = 0; i < m->n_string_params; i++) {
+        if (i > 0) {
+            sb_str(&b, ", ");
+        }
+        sb_str(&b, "{\"name\": ");
+        sb_json_string(&b, m->string_params[i]);
+        sb_str(&b, ", \"description\": ");
+        sb_json_string(&b, m->string_param_descriptions ? m->string_param_descriptions[i] : "");
+        sb_str(&b, "}");
+    }
     sb_str(&b, "]}");
     if (b.failed) {
         free(b.text);

@@ -70,6 +70,9 @@ typedef struct sim_state {
     const char **descriptions;
     const char **param_names;
     const char **param_descriptions;
+    const char **strings;  /* string parameter values, "" when not set */
+    char *string_store;    /* copies of the --param texts they point into */
+    void *data;            /* what the model's setup() made, or NULL */
     char cvode_msg[512]; /* last message from CVODE's error handler */
 } sim_state;
 
@@ -180,8 +183,20 @@ static void known_parameters(const pyctrl_model *m, char *buf, size_t cap)
 }
 
 /* "name=value,name=value" into p[]; whitespace around items is ignored. */
-static int apply_params(const pyctrl_model *m, double *p, const char *params)
+/* Append a copy of value to store (as large as the --param text) and return it. */
+static const char *store_string(char *store, size_t *used, const char *value)
 {
+    char *copy = store + *used;
+    size_t n = strlen(value) + 1;
+    memcpy(copy, value, n);
+    *used += n;
+    return copy;
+}
+
+static int apply_params(const pyctrl_model *m, double *p, const char **strings, char *store,
+                        const char *params)
+{
+    size_t store_used = 0, *used_store = &store_used;
     char item[256];
     const char *s = params;
 
@@ -222,6 +237,10 @@ static int apply_params(const pyctrl_model *m, double *p, const char *params)
         for (end = value + strlen(value); end > value && end[-1] == ' '; end--) {
             end[-1] = '\0';
         }
+        if (pyctrl_model_string_param_index(m, name) >= 0) {
+            strings[pyctrl_model_string_param_index(m, name)] = store_string(store, used_store, value);
+            continue;
+        }
         if (pyctrl_model_var_find(m, PYCTRL_PARAMETER, name) == NULL) {
             char known[512];
             known_parameters(m, known, sizeof known);
@@ -244,7 +263,7 @@ static int rhs(realtype t, N_Vector x, N_Vector dx, void *user_data)
 {
     sim_state *s = user_data;
     /* Positive = recoverable: CVODE retries with a smaller step. */
-    return s->m->derivatives(s->p, t, N_VGetArrayPointer(x), s->u, N_VGetArrayPointer(dx)) != 0 ? 1 : 0;
+    return s->m->derivatives(s->data, s->p, t, N_VGetArrayPointer(x), s->u, N_VGetArrayPointer(dx)) != 0 ? 1 : 0;
 }
 
 static void cvode_error(int error_code, const char *module, const char *function, char *msg, void *user_data)
@@ -326,7 +345,7 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
                    double stop_time, double period, double rtol, const char *params, const char *output,
                    pyctrl_sim_result **result)
 {
-    const pyctrl_model *m;
+    const pyctrl_model *m = NULL;
     const sim_controller_ops *ops;
     sim_state s;
     pyctrl_sim_result *r = NULL;
@@ -425,8 +444,25 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
     }
 
     pyctrl_model_defaults(m, s.p, s.u);
-    if (apply_params(m, s.p, params) != 0) {
+    s.strings = calloc((size_t)m->n_string_params + 1, sizeof *s.strings);
+    s.string_store = malloc(params != NULL ? strlen(params) + 1 : 1);
+    if (s.strings == NULL || s.string_store == NULL) {
+        sim_set_error("pyctrl-sim: out of memory setting up model %s", m->name);
         goto cleanup;
+    }
+    for (i = 0; i < m->n_string_params; i++) {
+        s.strings[i] = "";
+    }
+    if (apply_params(m, s.p, s.strings, s.string_store, params) != 0) {
+        goto cleanup;
+    }
+    if (m->setup != NULL) {
+        char err[1024];
+        err[0] = '\0';
+        if (m->setup(s.p, s.strings, &s.data, err, (int)sizeof err) != 0) {
+            sim_set_error("pyctrl-sim: model %s: %s", m->name, err[0] ? err : "setup failed");
+            goto cleanup;
+        }
     }
 
     /* The output is opened before the controller and the solver exist, so
@@ -451,7 +487,7 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
         goto cleanup;
     }
     xd = N_VGetArrayPointer(x);
-    if (m->initial_state(s.p, start_time, xd) != 0) {
+    if (m->initial_state(s.data, s.p, start_time, xd) != 0) {
         sim_set_error("pyctrl-sim: model %s: initial state could not be computed from the parameters", m->name);
         goto cleanup;
     }
@@ -498,7 +534,7 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
                 goto cleanup;
             }
         }
-        if (m->outputs(s.p, t_k, xd, s.u, s.out) != 0) {
+        if (m->outputs(s.data, s.p, t_k, xd, s.u, s.out) != 0) {
             sim_set_error("pyctrl-sim: model %s: outputs could not be evaluated at t=%.17g", m->name, t_k);
             goto cleanup;
         }
@@ -519,7 +555,7 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
             s.u[m->commands[i]] = s.cy[i];
         }
         /* Post-event values: outputs that depend on the inputs changed. */
-        m->outputs(s.p, t_k, xd, s.u, s.out);
+        m->outputs(s.data, s.p, t_k, xd, s.u, s.out);
         row = r->data + (size_t)r->rows * (size_t)r->cols;
         fill_row(&s, r, t_k, xd, row);
         r->rows++;
@@ -556,7 +592,7 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
                           t_prev, stop_time, s.cvode_msg);
             goto cleanup;
         }
-        m->outputs(s.p, stop_time, xd, s.u, s.out);
+        m->outputs(s.data, s.p, stop_time, xd, s.u, s.out);
         row = r->data + (size_t)r->rows * (size_t)r->cols;
         fill_row(&s, r, stop_time, xd, row);
         r->rows++;
@@ -606,6 +642,11 @@ cleanup:
     free(s.descriptions);
     free(s.param_names);
     free(s.param_descriptions);
+    free((void *)s.strings);
+    free(s.string_store);
+    if (m != NULL && m->teardown != NULL) {
+        m->teardown(s.data);
+    }
     stop_requested = 0;
     if (result != NULL && started) {
         *result = r;

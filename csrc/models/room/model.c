@@ -12,6 +12,7 @@
 #include "pyctrl_model.h"
 
 #include <math.h>
+#include <stddef.h>
 
 /* Indices into p[]; the order is the order of the variable table. */
 enum { P_C_A, P_C_W, P_R_AW, P_R_AO, P_R_WO, P_Q_H, P_T_OUT_MEAN, P_T_OUT_AMP, P_T_SHIFT,
@@ -52,16 +53,18 @@ static double outdoor_temperature(const double *p, double t)
     return p[P_T_OUT_MEAN] + p[P_T_OUT_AMP] * sin(TWO_PI * (t - p[P_T_SHIFT]) / SECONDS_PER_DAY);
 }
 
-static int room_initial_state(const double *p, double t0, double *x0)
+static int room_initial_state(const void *data, const double *p, double t0, double *x0)
 {
+    (void)data;
     (void)t0;
     x0[X_T_A] = p[P_T_A_START];
     x0[X_T_W] = p[P_T_W_START];
     return 0;
 }
 
-static int room_derivatives(const double *p, double t, const double *x, const double *u, double *dx)
+static int room_derivatives(const void *data, const double *p, double t, const double *x, const double *u, double *dx)
 {
+    (void)data;
     const double T_a = x[X_T_A];
     const double T_w = x[X_T_W];
     const double T_out = outdoor_temperature(p, t);
@@ -70,8 +73,9 @@ static int room_derivatives(const double *p, double t, const double *x, const do
     return 0;
 }
 
-static int room_outputs(const double *p, double t, const double *x, const double *u, double *out)
+static int room_outputs(const void *data, const double *p, double t, const double *x, const double *u, double *out)
 {
+    (void)data;
     out[O_T_A] = x[X_T_A];
     out[O_T_W] = x[X_T_W];
     out[O_T_OUT] = outdoor_temperature(p, t);
@@ -86,6 +90,8 @@ const pyctrl_model pyctrl_model_room = {
     room_vars, (int)(sizeof room_vars / sizeof room_vars[0]),
     room_measurements, 1,
     room_commands, 1,
+    NULL, NULL, 0, /* no string parameters */
+    NULL, NULL,    /* no setup: the room needs no data */
     room_initial_state,
     room_derivatives,
     room_outputs,

@@ -20,8 +20,6 @@ import numpy as np
 from ..controller import Controller
 from ..errors import SettingsError
 
-_ONE = np.ones(1, dtype=np.float64)
-_ZERO = np.zeros(1, dtype=np.float64)
 
 
 def _number(name, value):
@@ -75,12 +73,13 @@ class Hysteresis(Controller):
     def exchange(self, t, u):
         n = self._n
         if n == 1 and len(u) == 1:
-            x = u[0]
+            x = u.item(0)  # a Python float: compares faster than a numpy scalar
             if x < self.low:
                 self._state = True
             elif x > self.high:
                 self._state = False
-            return _ONE.copy() if self._state else _ZERO.copy()
+            # A list of floats is libpyctrl's cheapest return value.
+            return [1.0] if self._state else [0.0]
         return self._exchange_n(t, u)
 
     def _exchange_n(self, t, u):
