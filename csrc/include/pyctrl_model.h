@@ -107,6 +107,20 @@ typedef struct pyctrl_model {
     int (*derivatives)(const void *data, const double *p, double t, const double *x, const double *u, double *dx);
     /** out = g(t, x, u). */
     int (*outputs)(const void *data, const double *p, double t, const double *x, const double *u, double *out);
+
+    /** Discrete-time part (NULL / 0 if none): the harness stops at every
+     *  t = j*discrete_period (absolute time) and calls update(), which may
+     *  change the discrete state kept in data (an inverter's trip timer,
+     *  the current step of a profile).  Return 1 if something the
+     *  derivatives depend on changed (the solver then restarts, as after a
+     *  Modelica event), 0 if not, negative on error. */
+    double discrete_period;
+    int (*update)(void *data, const double *p, double t, const double *x, const double *u);
+
+    /** Half-bandwidth of the Jacobian df/dx if the states are ordered so
+     *  that it is banded (e.g. many decoupled units, unit-major), 0 for a
+     *  dense Jacobian.  Lets the harness use a banded direct solver. */
+    int half_bandwidth;
 } pyctrl_model;
 
 /* ---- registry and helpers (csrc/models/registry.c); not exported ---- */

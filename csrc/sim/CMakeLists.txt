@@ -4,7 +4,8 @@
 # SUNDIALS 6 (Debian libsundials-dev): CVODE with the serial vector and
 # the dense matrix/linear solver, nothing else.
 find_path(PYCTRL_CVODE_INCLUDE_DIR cvode/cvode.h REQUIRED)
-foreach(lib sundials_cvode sundials_nvecserial sundials_sunlinsoldense sundials_sunmatrixdense)
+foreach(lib sundials_cvode sundials_nvecserial sundials_sunlinsoldense sundials_sunmatrixdense
+            sundials_sunlinsolband sundials_sunmatrixband)
   find_library(PYCTRL_${lib}_LIBRARY ${lib} REQUIRED)
   list(APPEND PYCTRL_SUNDIALS_LIBRARIES ${PYCTRL_${lib}_LIBRARY})
 endforeach()

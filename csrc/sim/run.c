@@ -22,7 +22,9 @@
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_band.h>
 #include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_band.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <errno.h>
@@ -341,6 +343,53 @@ static int build_columns(const pyctrl_model *m, column *columns, const char **na
     return n;
 }
 
+/*
+ * Integrate from *t_prev to t_end.  A model with a discrete part is stopped
+ * at each of its instants j*discrete_period on the way; update() runs there,
+ * and if it changed what the derivatives depend on, CVODE restarts.
+ */
+static int advance(sim_state *s, void *cvode, N_Vector x, double *t_prev, double t_end, pyctrl_sim_result *r)
+{
+    const pyctrl_model *m = s->m;
+    const double dp = m->update != NULL ? m->discrete_period : 0.0;
+    while (*t_prev < t_end) {
+        double t_next = t_end;
+        int discrete = 0;
+        realtype t_reached = *t_prev;
+        if (dp > 0.0) {
+            /* The next instant strictly after t_prev; one within rounding
+             * of t_end is t_end itself (samples often coincide with it). */
+            double t_d = (floor(*t_prev / dp * (1.0 + 4.0 * DBL_EPSILON)) + 1.0) * dp;
+            if (t_d <= t_end + 4.0 * DBL_EPSILON * fabs(t_end)) {
+                t_next = t_d < t_end ? t_d : t_end;
+                discrete = 1;
+            }
+        }
+        CVodeSetStopTime(cvode, t_next);
+        if (CVode(cvode, t_next, x, &t_reached, CV_NORMAL) < 0) {
+            sim_set_error("pyctrl-sim: CVODE failed integrating model %s from t=%.17g to t=%.17g: %s", m->name,
+                          *t_prev, t_next, s->cvode_msg);
+            return -1;
+        }
+        *t_prev = t_next;
+        if (discrete) {
+            int changed = m->update(s->data, s->p, t_next, N_VGetArrayPointer(x), s->u);
+            if (changed < 0) {
+                sim_set_error("pyctrl-sim: model %s: discrete update failed at t=%.17g", m->name, t_next);
+                return -1;
+            }
+            if (changed > 0) {
+                add_counters(cvode, r);
+                if (CVodeReInit(cvode, t_next, x) != CV_SUCCESS) {
+                    sim_set_error("pyctrl-sim: CVodeReInit at t=%.17g failed: %s", t_next, s->cvode_msg);
+                    return -1;
+                }
+            }
+        }
+    }
+    return 0;
+}
+
 int pyctrl_sim_run(const char *model, const char *controller, const char *settings, double start_time,
                    double stop_time, double period, double rtol, const char *params, const char *output,
                    pyctrl_sim_result **result)
@@ -491,13 +540,22 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
         sim_set_error("pyctrl-sim: model %s: initial state could not be computed from the parameters", m->name);
         goto cleanup;
     }
+    if (m->update != NULL && m->update(s.data, s.p, start_time, xd, s.u) < 0) {
+        sim_set_error("pyctrl-sim: model %s: discrete update failed at t=%.17g", m->name, start_time);
+        goto cleanup;
+    }
     cvode = CVodeCreate(CV_BDF, sunctx);
     if (cvode == NULL) {
         sim_set_error("pyctrl-sim: CVodeCreate failed");
         goto cleanup;
     }
-    jac = SUNDenseMatrix(m->n_states, m->n_states, sunctx);
-    ls = jac != NULL ? SUNLinSol_Dense(x, jac, sunctx) : NULL;
+    if (m->half_bandwidth > 0 && m->half_bandwidth < m->n_states - 1) {
+        jac = SUNBandMatrix(m->n_states, m->half_bandwidth, m->half_bandwidth, sunctx);
+        ls = jac != NULL ? SUNLinSol_Band(x, jac, sunctx) : NULL;
+    } else {
+        jac = SUNDenseMatrix(m->n_states, m->n_states, sunctx);
+        ls = jac != NULL ? SUNLinSol_Dense(x, jac, sunctx) : NULL;
+    }
     if (CVodeSetErrHandlerFn(cvode, cvode_error, &s) != CV_SUCCESS ||
         CVodeInit(cvode, rhs, start_time, x) != CV_SUCCESS ||
         CVodeSStolerances(cvode, rtol, SIM_ATOL) != CV_SUCCESS ||
@@ -523,16 +581,8 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
         if (t_k > stop_time) {
             t_k = stop_time; /* only within the rounding slack above */
         }
-        if (t_k > t_prev) {
-            realtype t_reached = t_prev;
-            int flag;
-            CVodeSetStopTime(cvode, t_k);
-            flag = CVode(cvode, t_k, x, &t_reached, CV_NORMAL);
-            if (flag < 0) {
-                sim_set_error("pyctrl-sim: CVODE failed integrating model %s from t=%.17g to t=%.17g: %s", m->name,
-                              t_prev, t_k, s.cvode_msg);
-                goto cleanup;
-            }
+        if (t_k > t_prev && advance(&s, cvode, x, &t_prev, t_k, r) != 0) {
+            goto cleanup;
         }
         if (m->outputs(s.data, s.p, t_k, xd, s.u, s.out) != 0) {
             sim_set_error("pyctrl-sim: model %s: outputs could not be evaluated at t=%.17g", m->name, t_k);
@@ -585,11 +635,7 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
 
     /* -- the stop time, if it is not a sample instant -- */
     if (stop_time > t_last_sample) {
-        realtype t_reached = t_prev;
-        CVodeSetStopTime(cvode, stop_time);
-        if (CVode(cvode, stop_time, x, &t_reached, CV_NORMAL) < 0) {
-            sim_set_error("pyctrl-sim: CVODE failed integrating model %s from t=%.17g to t=%.17g: %s", m->name,
-                          t_prev, stop_time, s.cvode_msg);
+        if (advance(&s, cvode, x, &t_prev, stop_time, r) != 0) {
             goto cleanup;
         }
         m->outputs(s.data, s.p, stop_time, xd, s.u, s.out);

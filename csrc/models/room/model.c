@@ -95,4 +95,6 @@ const pyctrl_model pyctrl_model_room = {
     room_initial_state,
     room_derivatives,
     room_outputs,
+    0.0, NULL, /* no discrete part */
+    0,         /* dense Jacobian (2 states) */
 };
