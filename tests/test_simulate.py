@@ -76,8 +76,13 @@ def test_params_and_settings_are_checked_before_the_run():
     assert _settings_text('{"low": 19.5}') == '{"low": 19.5}' and _settings_text(None) is None
     with pytest.raises(ValueError, match="'a,b'"):
         _params_text({"a,b": 1.0})
-    with pytest.raises(TypeError, match="'Q_h' must be a number"):
-        _params_text({"Q_h": "hot"})
+    with pytest.raises(TypeError, match="'Q_h' must be a number or a string"):
+        _params_text({"Q_h": [1.0]})
+    # Strings go through as string parameters (files a model reads); the C
+    # side refuses them for numeric parameters (test_string_for_numeric_parameter).
+    assert _params_text({"weather": "/data/uccle.mos"}) == "weather=/data/uccle.mos"
+    with pytest.raises(ValueError, match="must not contain ','"):
+        _params_text({"weather": "/data/a,b.mos"})
     with pytest.raises(ValueError, match="finite"):
         _params_text({"Q_h": float("nan")})
     with pytest.raises(TypeError, match="settings must be a dict"):
@@ -244,3 +249,8 @@ def test_examples_run(tmp_path):
         kwh[name.strip()] = float(value)
     assert kwh["night setback"] < kwh["hysteresis"]  # the setback saves energy
     assert sorted(os.listdir(tmp_path)) == ["week.png"]
+
+
+def test_string_for_numeric_parameter_is_refused_by_the_harness():
+    with pytest.raises(pyctrl.errors.SimulationError, match="Q_h"):
+        pyctrl.simulate("room", "native:hysteresis", period=900, stop_time=900, params={"Q_h": "hot"})

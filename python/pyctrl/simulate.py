@@ -136,13 +136,20 @@ def _params_text(params):
     if isinstance(params, str):
         return params
     if not isinstance(params, dict):
-        raise TypeError(f"pyctrl.simulate: params must be a dict of name -> number, got {type(params).__name__}")
+        raise TypeError(f"pyctrl.simulate: params must be a dict of name -> number or string, got {type(params).__name__}")
     parts = []
     for name, value in params.items():
         if not isinstance(name, str) or not name or any(c in name for c in ",= \t\n"):
             raise ValueError(f"pyctrl.simulate: parameter name {name!r} is not a plain identifier")
+        if isinstance(value, (str, os.PathLike)):
+            # A string parameter (a file the model reads, e.g. weather or scenario).
+            text = os.fspath(value)
+            if "," in text:
+                raise ValueError(f"pyctrl.simulate: string parameter {name!r} must not contain ',': {text!r}")
+            parts.append(f"{name}={text}")
+            continue
         if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-            raise TypeError(f"pyctrl.simulate: parameter {name!r} must be a number, got {value!r}")
+            raise TypeError(f"pyctrl.simulate: parameter {name!r} must be a number or a string, got {value!r}")
         value = float(value)
         if not math.isfinite(value):
             raise ValueError(f"pyctrl.simulate: parameter {name!r} must be finite, got {value!r}")
