@@ -67,14 +67,15 @@ def test_nan_keeps_the_state():
     assert h.exchange(3, np.array([math.nan]))[0] == 0.0
 
 
-def test_output_is_a_fresh_float64_array_of_length_nu():
+def test_output_is_a_fresh_sequence_of_nu_floats():
     for n in (1, 3):
         h = Hysteresis()
         u = np.full(n, 19.0)
         u.flags.writeable = False  # libpyctrl passes a read-only view
         y = h.exchange(0.0, u)
-        assert isinstance(y, np.ndarray) and y.dtype == np.float64 and y.shape == (n,)
-        y[:] = 0.0  # the caller owns it: scribbling on it must not change the state
+        # a list of floats for one input (libpyctrl's cheapest return), a float64 array otherwise
+        assert len(y) == n and all(type(v) in (float, np.float64) for v in y)
+        y[:] = [0.0] * n  # the caller owns it: scribbling on it must not change the state
         assert list(h.exchange(1.0, np.full(n, 20.5))) == [1.0] * n
 
 
