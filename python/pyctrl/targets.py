@@ -19,6 +19,10 @@ ENTRY_POINT_GROUP = "pyctrl.controllers"
 #: help, the registry lookup and the tests read it from here.
 BUILTINS = {
     "hysteresis": "pyctrl.controllers:Hysteresis",
+    "reference": "pyctrl.controllers.reference:Reference",
+    "clock_dhw": "pyctrl.controllers.clock_dhw:ClockDHW",
+    "vgrid_var": "pyctrl.controllers.vgrid:VGridVar",
+    "market_mpc": "pyctrl.controllers.market_mpc:MarketMPC",
 }
 
 #: Settings consumed by pyctrl itself and never passed to the controller.

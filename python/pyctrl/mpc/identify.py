@@ -1,0 +1,135 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Identification of the aggregated model's a and c by Levenberg-Marquardt.
+
+The paper fits equation (2) by least squares with Levenberg-Marquardt; this
+does it with ``scipy.optimize.least_squares(method="lm")``, on one of two
+residuals:
+
+``"simulation"`` (default)  theta_sim[i] - theta[i], theta_sim run from theta[0]
+                            with the measured theta_out and u: the error the MPC
+                            makes over a horizon, nonlinear in a;
+``"one_step"``              theta[i+1] - model(theta[i]): linear, a good start.
+
+The one-step fit starts the simulation fit.  :class:`Fit` reports the fit's
+quality: RMSE, R^2 of the simulated trajectory, and standard errors of a and c
+from the Jacobian at the optimum.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from ..errors import PyctrlError
+from .model import AggregatedModel
+
+
+@dataclass(frozen=True)
+class Fit:
+    """Result of :func:`identify`."""
+
+    model: AggregatedModel   #: the identified a and c
+    rmse: float              #: K, root mean square of the residuals
+    r2: float                #: 1 - SSE / variance of theta about its mean
+    stderr_a: float          #: standard error of a (from (J^T J)^-1 s^2)
+    stderr_c: float          #: standard error of c
+    n: int                   #: number of residuals
+    kind: str                #: "simulation" or "one_step"
+    status: int              #: least_squares' status (> 0: converged)
+    message: str
+
+    @property
+    def a(self):
+        return self.model.a
+
+    @property
+    def c(self):
+        return self.model.c
+
+
+def _simulate(p, theta0, theta_out, u):
+    return AggregatedModel(p[0], p[1]).simulate(theta0, theta_out, u)
+
+
+def identify(theta, theta_out, u, kind="simulation", x0=None):
+    """Fit a and c of equation (2) to a sampled trajectory.
+
+    Parameters
+    ----------
+    theta : array of N+1 floats
+        Aggregated tank temperature at each sample, degC.
+    theta_out : array of N floats
+        Outdoor temperature over each step, degC.
+    u : array of N floats
+        Total heat-pump power over each step, W.
+    kind : {"simulation", "one_step"}
+        The residual to minimise (module docstring).
+    x0 : (a, c), optional
+        Start of the simulation fit; default: the one-step fit.
+
+    Returns
+    -------
+    Fit
+    """
+    theta = np.asarray(theta, float)
+    theta_out = np.asarray(theta_out, float)
+    u = np.asarray(u, float)
+    n = len(u)
+    if len(theta) != n + 1 or len(theta_out) != n:
+        raise ValueError(f"identify: theta needs {n + 1} samples and theta_out {n} for {n} inputs, "
+                         f"got {len(theta)} and {len(theta_out)}")
+    if n < 3:
+        raise ValueError(f"identify: needs at least 3 steps, got {n}")
+    if kind not in ("simulation", "one_step"):
+        raise ValueError(f"identify: kind must be 'simulation' or 'one_step', got {kind!r}")
+    # Scale c to the order of a so LM's finite differences and steps are balanced.
+    scale = np.array([1.0, 1.0 / max(np.max(np.abs(u)), 1.0)])
+    dtheta = theta[1:] - theta[:-1]
+    X = np.column_stack((theta[:-1] - theta_out, u)) * scale
+
+    def one_step(q):
+        return X @ q - dtheta
+
+    fit = least_squares(one_step, np.zeros(2), method="lm")
+    if kind == "simulation":
+        start = fit.x if x0 is None else np.asarray(x0, float) / scale
+        fit = least_squares(lambda q: _simulate(q * scale, theta[0], theta_out, u)[1:] - theta[1:],
+                            start, method="lm")
+    if fit.status <= 0:
+        raise PyctrlError(f"identify: Levenberg-Marquardt did not converge ({fit.message})")
+    a, c = fit.x * scale
+    r = fit.fun
+    sse = float(r @ r)
+    dof = max(len(r) - 2, 1)
+    try:
+        cov = np.linalg.inv(fit.jac.T @ fit.jac) * (sse / dof)
+        se = np.sqrt(np.abs(np.diag(cov))) * scale
+    except np.linalg.LinAlgError:  # e.g. u constant zero: c is not identifiable
+        se = np.array([np.inf, np.inf])
+    target = dtheta if kind == "one_step" else theta[1:]
+    sst = float(np.sum((target - target.mean()) ** 2))
+    r2 = 1.0 - sse / sst if sst > 0 else float("nan")
+    return Fit(AggregatedModel(float(a), float(c)), float(np.sqrt(sse / len(r))), r2,
+               float(se[0]), float(se[1]), len(r), kind, int(fit.status), str(fit.message))
+
+
+def identify_from_measurements(times, rows, period=900.0, kind="simulation"):
+    """Fit a and c from neighbourhood measurements logged every sample.
+
+    ``rows`` holds one measurement vector u of the neighbourhood interface per
+    time in ``times`` (for instance the measurement columns of a pyctrl-sim
+    result).  theta is the mean of T_top at the period boundaries, theta_out
+    and u (the sum of P_hp while dhw_cmd is 1) their means over each period.
+    """
+    from ..neighborhood.interface import Measurements
+    times = np.asarray(times, float)
+    rows = np.asarray(rows, float)
+    ms = [Measurements(r) for r in rows]
+    T = np.array([m.T_top.mean() for m in ms])
+    To = np.array([m.T_out for m in ms])
+    P = np.array([float(np.sum(m.P_hp * (m.dhw_cmd > 0.5))) for m in ms])
+    edges = np.arange(times[0], times[-1] + 1e-9, period)
+    idx = np.searchsorted(times, edges)
+    theta = T[idx]
+    theta_out = np.array([To[i:j].mean() for i, j in zip(idx[:-1], idx[1:])])
+    u = np.array([P[i:j].mean() for i, j in zip(idx[:-1], idx[1:])])
+    return identify(theta, theta_out, u, kind=kind)

@@ -1,0 +1,139 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Perfect predictions for the MPC, read from a neighbourhood scenario directory.
+
+The scenario directory (DIR/scenario.json and DIR/profiles.csv, one row per
+60 s, values held over [time, time + 60)) is written once by ``pyctrl
+neighborhood scenario``; the plant reads the same files, so the MPC's
+predictions are exact.  The MPC needs, per 15-minute step i of its horizon,
+the mean outdoor temperature, the total household power P_occ,i and the total
+available PV power P_PV,i of the neighbourhood (equations (4) and (9)).
+
+Block means come from cumulative sums, so a horizon costs a few vector
+operations whatever N.  Beyond the end of the scenario the last row is held.
+:func:`write_scenario` writes a directory in the same format, for tests and
+benchmarks that run without the generator.
+"""
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import SettingsError
+
+STEP = 60.0
+
+
+class Predictions:
+    """The neighbourhood totals of a scenario, as block means over MPC steps.
+
+    Parameters
+    ----------
+    scenario : path
+        The scenario directory.
+    period : float
+        The MPC step, s (a multiple of the scenario's 60 s step).
+    horizon : int
+        The largest N that :meth:`horizon` will be asked for.
+    """
+
+    def __init__(self, scenario, period=900.0, horizon=96):
+        d = Path(scenario)
+        meta_path, csv_path = d / "scenario.json", d / "profiles.csv"
+        for p in (meta_path, csv_path):
+            if not p.is_file():
+                raise SettingsError(f"scenario directory {str(d)!r} has no {p.name} "
+                                    "(write one with 'pyctrl neighborhood scenario')")
+        try:
+            meta = json.loads(meta_path.read_text())
+        except ValueError as e:
+            raise SettingsError(f"{meta_path}: not valid JSON ({e})") from None
+        self.meta = meta
+        step = float(meta.get("step", STEP))
+        self.n_dwellings = int(meta["n_dwellings"])
+        self.start = float(meta["start"])
+        self.stop = float(meta["stop"])
+        per = period / step
+        if abs(per - round(per)) > 1e-9 or per < 1:
+            raise SettingsError(f"MPC period {period} s is not a multiple of the scenario step {step} s")
+        self.per = int(round(per))
+        self.step = step
+        with csv_path.open() as f:
+            header = f.readline().strip().split(",")
+        col = {name: i for i, name in enumerate(header)}
+        n = self.n_dwellings
+        want = ["time", "T_out"] + [f"P_load[{k}]" for k in range(1, n + 1)] + \
+               [f"P_pv_avail[{k}]" for k in range(1, n + 1)]
+        missing = [w for w in want if w not in col]
+        if missing:
+            raise SettingsError(f"{csv_path}: missing column(s) {', '.join(missing[:5])}")
+        data = np.loadtxt(csv_path, delimiter=",", skiprows=1, ndmin=2,
+                          usecols=[col[w] for w in want])
+        self.time = data[:, 0]
+        if len(self.time) == 0 or self.time[0] != self.start:
+            raise SettingsError(f"{csv_path}: first row must be at start={self.start} s")
+        T_out = data[:, 1]
+        P_occ = data[:, 2:2 + n].sum(axis=1)
+        P_pv = data[:, 2 + n:2 + 2 * n].sum(axis=1)
+        # Pad with the last row so any horizon started before stop is covered.
+        pad = self.per * (horizon + 1)
+        series = np.vstack([T_out, P_occ, P_pv])
+        series = np.concatenate([series, np.repeat(series[:, -1:], pad, axis=1)], axis=1)
+        self._cs = np.concatenate([np.zeros((3, 1)), np.cumsum(series, axis=1)], axis=1)
+        self._rows = series.shape[1]
+        self._offsets = {}
+
+    def horizon(self, t, N):
+        """(T_out, P_occ, P_pv) means over the N steps from ``t``, each an array of N floats.
+
+        The 60 s row holding ``t`` starts the first step (t is a sample time
+        of the plant, so it falls on a row).
+        """
+        i0 = int(np.floor((t - self.start) / self.step + 1e-9))
+        i0 = min(max(i0, 0), len(self.time) - 1)
+        off = self._offsets.get(N)
+        if off is None:
+            off = self._offsets[N] = self.per * np.arange(N + 1)
+        idx = i0 + off
+        if idx[-1] >= self._rows + 1:
+            raise ValueError(f"Predictions: horizon N={N} exceeds the one they were built for")
+        s = self._cs[:, idx]
+        means = (s[:, 1:] - s[:, :-1]) / self.per
+        return means[0], means[1], means[2]
+
+
+def write_scenario(directory, start, T_out, P_load, P_pv_avail, *, step=60.0, period="synthetic",
+                   seed=0, extra=None):
+    """Write a scenario directory (scenario.json, profiles.csv) from arrays.
+
+    ``T_out`` has one value per row; ``P_load`` and ``P_pv_avail`` are
+    (rows, n_dwellings).  Columns this helper is not given (irradiance,
+    dhw, T_set, Q_int) are written as zeros, so the files follow the full
+    format.  Returns the directory as a Path.
+    """
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    T_out = np.asarray(T_out, float)
+    P_load = np.asarray(P_load, float)
+    P_pv_avail = np.asarray(P_pv_avail, float)
+    rows, n = P_load.shape
+    time = start + step * np.arange(rows)
+    zeros = np.zeros((rows, n))
+    cols = [("time", time[:, None]), ("T_out", T_out[:, None]), ("I_sol_s", np.zeros((rows, 1))),
+            ("P_pv_avail", P_pv_avail), ("P_load", P_load), ("dhw", zeros), ("T_set", zeros + 20.0),
+            ("Q_int", zeros)]
+    header, blocks = [], []
+    for name, block in cols:
+        header += [name] if block.shape[1] == 1 and name in ("time", "T_out", "I_sol_s") else \
+            [f"{name}[{k}]" for k in range(1, n + 1)]
+        blocks.append(block)
+    table = np.hstack(blocks)
+    with (d / "profiles.csv").open("w") as f:
+        f.write(",".join(header) + "\n")
+        for row in table:
+            f.write(",".join(repr(float(v)) for v in row) + "\n")
+    meta = {"format": 1, "period": period, "start": float(start), "stop": float(start + step * rows),
+            "step": float(step), "n_dwellings": n, "seed": seed, "weather": "synthetic",
+            "latitude": 50.8, "longitude": 4.36}
+    meta.update(extra or {})
+    (d / "scenario.json").write_text(json.dumps(meta, indent=1))
+    return d

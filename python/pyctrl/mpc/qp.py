@@ -1,0 +1,193 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""The MPC's quadratic programme, the paper's equation (9), on OSQP.
+
+Decision variables x = [u_0 .. u_{N-1}, z_1 .. z_N] with u in kW (numbers of
+order 1-40, not 10^9 W^2) and z_i = s (theta_i - theta_c), theta_c the middle
+of the comfort band and s = u_max / (T_M - T_m) in kW/K, so that u and z span
+the same numeric range.  ADMM is sensitive to that: with theta in plain degC
+OSQP needs about 1000 iterations for N = 96, with z about 200.
+
+    min  sum_i (u_i + P_occ,i - P_PV,i)^2 + W u_i                         (9)
+    s.t. theta_{i+1} = theta_i + a (theta_i - theta_out,i) + c u_i        (2)
+         theta_0 = mean of the measured tank temperatures               (3)
+         theta_out,i = the predicted outdoor temperature                (4)
+         P_a(100) = P_m <= u_0 <= P_M = P_a(0)                          (5, 6)
+         0 <= u_i <= n P_nom                      for i in 1..N-1       (7)
+         T_m <= theta_i <= T_M                    for i in 1..N         (8)
+
+(2)-(4) are the N equality rows ``z_{i+1} - (1+a) z_i - s c u_i =
+s a (theta_c - theta_out,i)`` with theta_0 moved to the right side of the first; (6)-(8) are
+box rows.  In OSQP's form 1/2 x'Px + q'x: P = 2 I on u, q = 2 (P_occ - P_PV)
++ W.  P and A are built once; a step changes only q, l and u
+(:meth:`CentralQP.solve`), a new model only the 2N entries of A that hold a
+and c (:meth:`CentralQP.set_model`), all through ``OSQP.update`` with the
+solver's previous solution as warm start.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+import osqp
+import scipy.sparse as sp
+
+from ..errors import SettingsError
+from .model import AggregatedModel
+
+_SOLVED = osqp.SolverStatus.OSQP_SOLVED
+
+#: OSQP settings used unless overridden; polishing makes the active set exact,
+#: which keeps u_0 on its bounds when the bounds bind.
+DEFAULT_SETTINGS = dict(eps_abs=1e-5, eps_rel=1e-5, max_iter=4000, polishing=True, verbose=False,
+                        warm_starting=True)
+
+
+@dataclass(frozen=True)
+class QPResult:
+    """One solve of :class:`CentralQP`."""
+
+    ok: bool              #: True iff OSQP reports "solved"
+    status: str           #: OSQP's status text
+    u: np.ndarray         #: W, N planned heat-pump powers (NaN when not ok)
+    theta: np.ndarray     #: degC, N+1 predicted states, theta[0] the measured one
+    objective: float      #: value of (9) in W^2 (without the constant), NaN when not ok
+    iterations: int
+    y: np.ndarray         #: the dual variables (for KKT checks)
+
+
+class CentralQP:
+    """The QP (9) of horizon N, built once.
+
+    Parameters
+    ----------
+    N : int
+        Horizon, in steps.
+    model : AggregatedModel
+        a and c of equation (2).
+    T_m, T_M : float
+        Comfort band of the aggregated temperature, degC.
+    W : float
+        Weight of the consumption in (9), W.
+    u_max : float
+        Upper bound (7) of u_i for i >= 1, W (33 P_nom).
+    settings : dict, optional
+        OSQP settings over :data:`DEFAULT_SETTINGS`.
+    """
+
+    def __init__(self, N, model=None, T_m=52.0, T_M=60.0, W=0.0, u_max=33 * 1200.0, settings=None):
+        if int(N) != N or N < 1:
+            raise SettingsError(f"CentralQP: N must be a positive integer, got {N!r}")
+        if not T_m < T_M:
+            raise SettingsError(f"CentralQP: T_m must be < T_M, got {T_m!r} and {T_M!r}")
+        self.N = N = int(N)
+        self.model = model or AggregatedModel()
+        self.T_m, self.T_M, self.W, self.u_max = float(T_m), float(T_M), float(W), float(u_max)
+        a, c = self.model.a, self.model.c * 1000.0
+        self._theta_c = 0.5 * (self.T_m + self.T_M)
+        self._s = s = (self.u_max / 1000.0) / (self.T_M - self.T_m)
+        # Equality rows i = 0..N-1 in COO, tagged so the positions of a and c in
+        # the CSC data are known after conversion.
+        rows, cols, vals, tags = [], [], [], []
+        for i in range(N):
+            rows += [i, i]
+            cols += [N + i, i]                       # theta_{i+1}, u_i
+            vals += [1.0, -s * c]
+            tags += [0, 2]
+            if i > 0:
+                rows.append(i)
+                cols.append(N + i - 1)               # theta_i
+                vals.append(-(1.0 + a))
+                tags.append(1)
+        n = 2 * N
+        eye_rows = list(range(N, N + n))
+        rows += eye_rows
+        cols += list(range(n))
+        vals += [1.0] * n
+        tags += [0] * n
+        order = np.arange(len(vals), dtype=float) + 1.0
+        shape = (N + n, n)
+        A = sp.csc_matrix((vals, (rows, cols)), shape=shape)
+        pos = sp.csc_matrix((order, (rows, cols)), shape=shape)
+        where = pos.data.astype(int) - 1             # CSC slot -> COO entry
+        tags = np.asarray(tags)[where]
+        self._a_idx = np.flatnonzero(tags == 1)
+        self._c_idx = np.flatnonzero(tags == 2)
+        self._Ax = A.data.copy()
+        P = sp.diags(np.r_[np.full(N, 2.0), np.zeros(N)], format="csc")
+        self._l = np.empty(N + n)
+        self._u = np.empty(N + n)
+        self._l[N:2 * N] = 0.0
+        self._u[N:2 * N] = self.u_max / 1000.0
+        self._l[2 * N:] = s * (self.T_m - self._theta_c)
+        self._u[2 * N:] = s * (self.T_M - self._theta_c)
+        self._q = np.zeros(n)
+        self._rhs = np.empty(N)
+        opts = dict(DEFAULT_SETTINGS)
+        opts.update(settings or {})
+        self._solver = osqp.OSQP()
+        # The equality rows' bounds are set by every solve(); zeros until then.
+        self._solver.setup(P, self._q, A, np.r_[np.zeros(N), self._l[N:]],
+                           np.r_[np.zeros(N), self._u[N:]], **opts)
+        self.P, self.A = P, A  # kept for independent checks (tests)
+
+    def to_solver(self, u, theta):
+        """x in the solver's variables from u (W, N) and theta (degC, N values theta_1..theta_N)."""
+        return np.r_[np.asarray(u) / 1000.0, self._s * (np.asarray(theta) - self._theta_c)]
+
+    def set_model(self, model):
+        """Change a and c in place (no new factorisation structure)."""
+        self.model = model
+        self._Ax[self._a_idx] = -(1.0 + model.a)
+        self._Ax[self._c_idx] = -self._s * model.c * 1000.0
+        self.A.data[:] = self._Ax
+        self._solver.update(Ax=self._Ax)
+
+    def vectors(self, theta0, theta_out, P_occ, P_pv, P_m, P_M):
+        """(q, l, u) of the QP for one step, in the solver's units (for tests)."""
+        N, a, s, tc = self.N, self.model.a, self._s, self._theta_c
+        # s a (theta_c - theta_out), and theta_0 moved into the first row.
+        np.subtract(tc, theta_out, out=self._rhs)
+        self._rhs *= s * a
+        self._rhs[0] = s * ((1.0 + a) * theta0 - a * theta_out[0] - tc)
+        self._l[:N] = self._rhs
+        self._u[:N] = self._rhs
+        self._l[N] = P_m / 1000.0
+        self._u[N] = P_M / 1000.0
+        self._q[:N] = (np.asarray(P_occ) - np.asarray(P_pv)) * (2.0 / 1000.0) + self.W / 1000.0
+        return self._q, self._l, self._u
+
+    def solve(self, theta0, theta_out, P_occ, P_pv, P_m=0.0, P_M=None):
+        """Solve for one step.
+
+        Parameters
+        ----------
+        theta0 : float
+            Mean measured tank temperature, degC.
+        theta_out, P_occ, P_pv : arrays of N floats
+            Predicted outdoor temperature (degC), household and PV power (W).
+        P_m, P_M : float
+            Bounds (6) of u_0 from the bidding curves, W; P_M defaults to u_max.
+
+        Returns
+        -------
+        QPResult
+        """
+        if P_M is None:
+            P_M = self.u_max
+        q, l, u = self.vectors(theta0, theta_out, P_occ, P_pv, P_m, P_M)
+        self._solver.update(q=q, l=l, u=u)
+        # Statuses are results here, not exceptions: the caller falls back on them.
+        res = self._solver.solve(raise_error=False)
+        N = self.N
+        ok = res.info.status_val == _SOLVED and np.all(np.isfinite(res.x))
+        if ok:
+            x = res.x
+            uW = x[:N] * 1000.0
+            theta = np.r_[theta0, self._theta_c + x[N:] / self._s]
+            d = np.asarray(P_occ) - np.asarray(P_pv)
+            obj = float(np.sum(uW * uW + 2.0 * uW * d) + self.W * np.sum(uW))
+        else:
+            uW = np.full(N, np.nan)
+            theta = np.full(N + 1, np.nan)
+            obj = float("nan")
+        return QPResult(bool(ok), str(res.info.status), uW, theta, obj, int(res.info.iter),
+                        None if res.y is None else np.array(res.y))
+
