@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """The pyctrl command line: help, info, simulate, the pyctrl-sim launcher, and the path lookup behind them."""
 import json
+import re
 import os
 import subprocess
 import sys
@@ -41,7 +42,8 @@ def test_help_lists_every_command():
     assert r.returncode == 0, r.stderr
     assert "usage: pyctrl" in r.stdout
     for spec in cli.COMMANDS:
-        assert f"\n    {cli._load_command(spec).name} " in r.stdout
+        # argparse puts a long command name on a line of its own
+        assert re.search(rf"\n    {re.escape(cli._load_command(spec).name)}\s", r.stdout)
 
 
 def test_commands_registry_is_well_formed():

@@ -36,6 +36,8 @@ class Command:
 COMMANDS = [
     "pyctrl.cli:INFO",
     "pyctrl.cli:SIMULATE",
+    "pyctrl.neighborhood.cli:COMMAND",
+    "pyctrl.fmu.cli:COMMAND",
 ]
 
 

@@ -1,0 +1,110 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""``pyctrl neighborhood scenario|run``: the neighbourhood case study from the command line.
+
+Kept light at import (the parser is built for every ``pyctrl`` call): numpy, pvlib and the
+simulation are imported inside the run functions.
+"""
+import json
+import sys
+
+from ..cli import Command
+
+
+def _json_object(text):
+    import argparse
+
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise argparse.ArgumentTypeError(f"not valid JSON ({e.msg} at column {e.colno}): {text!r}") from None
+    if not isinstance(value, dict):
+        raise argparse.ArgumentTypeError(f"must be a JSON object like '{{\"delta_T\": 4}}', got {text!r}")
+    return value
+
+
+def _period_help():
+    return "winter (2011-03-18..20), summer (2011-07-22..24) or START:END as YYYY-MM-DD (END exclusive)"
+
+
+def _scenario_configure(p):
+    p.add_argument("--period", required=True, metavar="PERIOD", help=_period_help())
+    p.add_argument("--seed", type=int, default=0, help="seed of the occupants (default 0)")
+    p.add_argument("--weather", metavar="FILE", default=None,
+                   help="EPW or Modelica .mos weather file (default: the synthetic year)")
+    p.add_argument("--output", "-o", required=True, metavar="DIR",
+                   help="folder to write scenario.json and profiles.csv into")
+
+
+def _scenario_run(args):
+    from ..errors import PyctrlError
+    from .scenario import write_scenario
+
+    try:
+        s = write_scenario(args.output, args.period, args.seed, args.weather)
+    except PyctrlError as e:
+        print(f"pyctrl neighborhood scenario: {e}", file=sys.stderr)
+        return 1
+    m = s.meta
+    print(f"wrote {args.output}: {m['period']} {m['start']:.0f}..{m['stop']:.0f} s, {m['n_dwellings']} dwellings, "
+          f"{len(s.data)} steps, PV {sum(m['pv_kwp']):.1f} kWp in total")
+    return 0
+
+
+def _run_configure(p):
+    p.add_argument("--strategy", required=True, metavar="NAME",
+                   help="reference (native C unless --python), another registered controller "
+                        "(clock_dhw, vgrid_var, market_mpc, ...) or package.module:Class")
+    p.add_argument("--settings", "-s", type=_json_object, default=None, metavar="JSON",
+                   help="controller settings as a JSON object")
+    p.add_argument("--period", required=True, metavar="PERIOD", help=_period_help())
+    p.add_argument("--seed", type=int, default=0, help="scenario seed (default 0)")
+    p.add_argument("--weather", metavar="FILE", default=None, help="EPW or .mos file (default synthetic)")
+    p.add_argument("--scenario", metavar="DIR", default=None,
+                   help="scenario folder to use or make (default OUTPUT/scenario)")
+    p.add_argument("--python", action="store_true",
+                   help="run the Python implementation even where a native one exists")
+    p.add_argument("--output", "-o", required=True, metavar="DIR",
+                   help="folder for metrics.json, timeseries.npz and run.json")
+
+
+def _run_run(args):
+    from ..errors import PyctrlError
+    from .run import run_case
+
+    try:
+        m = run_case(args.strategy, args.settings, args.period, args.output, seed=args.seed,
+                     scenario_dir=args.scenario, weather=args.weather, native=not args.python)
+    except (PyctrlError, FileNotFoundError) as e:
+        print(f"pyctrl neighborhood run: {e}", file=sys.stderr)
+        return 1
+    print(json.dumps(m, indent=2))
+    return 0
+
+
+_SUB = {
+    "scenario": ("write the profiles of a period (weather, PV, occupants) into a scenario folder",
+                 _scenario_configure, _scenario_run),
+    "run": ("simulate the neighbourhood under a strategy and write metrics and time series",
+            _run_configure, _run_run),
+}
+
+
+def _configure(parser):
+    sub = parser.add_subparsers(dest="neighborhood_command", metavar="ACTION", title="actions")
+    sub.required = True
+    for name, (help_text, configure, _) in _SUB.items():
+        configure(sub.add_parser(name, help=help_text, description=help_text))
+
+
+def _run(args):
+    return _SUB[args.neighborhood_command][2](args)
+
+
+COMMAND = Command(
+    name="neighborhood",
+    help="the 33-dwelling neighbourhood case study: scenarios and runs",
+    description="Make scenario folders (weather, PV, stochastic occupants) and run the neighbourhood "
+                "plant under a DHW control strategy, writing metrics.json and the time series.",
+    configure=_configure,
+    run=_run,
+)

@@ -1,0 +1,130 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Scenario folders: periods, the file contract, PV sizing, determinism, real weather."""
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pvlib")
+
+from pyctrl.errors import SettingsError
+from pyctrl.neighborhood import pv
+from pyctrl.neighborhood._weather import read_epw, read_mos, synthetic
+from pyctrl.neighborhood.interface import N_DWELLINGS
+from pyctrl.neighborhood.periods import parse_period
+from pyctrl.neighborhood.scenario import column_names, read_scenario, write_scenario
+
+WEATHER = Path(__file__).resolve().parents[2] / "shared" / "data" / "weather"
+EPW = WEATHER / "BEL_VLG_Uccle.064470_TMYx.2007-2021.epw"
+MOS = WEATHER / "BEL_VLG_Uccle.064470_TMYx.2007-2021.mos"
+needs_weather = pytest.mark.skipif(not EPW.is_file() or not MOS.is_file(),
+                                   reason=f"real Uccle weather not found at {WEATHER} (only in the project's shared data)")
+
+
+def test_periods_map_by_day_of_year():
+    w = parse_period("winter")
+    assert w.start == (31 + 28 + 18 - 1) * 86400 and w.stop - w.start == 3 * 86400
+    s = parse_period("summer")
+    assert s.start == (31 + 28 + 31 + 30 + 31 + 30 + 22 - 1) * 86400 and s.days == 3
+    # Any year's date lands on its 2011 day number (a typical year has none of its own).
+    assert parse_period("2019-03-18:2019-03-21") == parse_period("2011-03-18:2011-03-21").__class__(
+        "2019-03-18:2019-03-21", w.start, w.stop)
+    assert parse_period("2011-12-31:2012-01-01").stop == 365 * 86400
+    for bad in ("spring", "2011-03-21:2011-03-18", "2012-02-29:2012-03-02", "2011-13-01:2011-13-02"):
+        with pytest.raises(SettingsError):
+            parse_period(bad)
+
+
+@pytest.fixture(scope="module")
+def winter(tmp_path_factory):
+    d = tmp_path_factory.mktemp("winter")
+    write_scenario(d, "winter", seed=5)
+    return d
+
+
+def test_files_follow_the_contract(winter):
+    meta = json.loads((winter / "scenario.json").read_text())
+    for key in ("format", "period", "start", "stop", "step", "n_dwellings", "seed", "weather", "latitude",
+                "longitude", "pv_kwp", "occupant_type", "persons", "annual_household_kwh"):
+        assert key in meta, key
+    assert meta["format"] == 1 and meta["step"] == 60 and meta["n_dwellings"] == N_DWELLINGS
+    assert meta["start"] == parse_period("winter").start and meta["stop"] == parse_period("winter").stop
+    assert meta["weather"] == "synthetic"
+    assert len(meta["pv_kwp"]) == len(meta["persons"]) == N_DWELLINGS
+    assert set(meta["occupant_type"]) == {1, 2, 3, 4}
+    header = (winter / "profiles.csv").read_text().splitlines()[0].split(",")
+    assert header == column_names(N_DWELLINGS)
+    assert header[:4] == ["time", "T_out", "I_sol_s", "P_pv_avail[1]"] and header[-1] == "Q_int[33]"
+    s = read_scenario(winter)
+    t = s["time"]
+    assert t[0] == meta["start"] and t[-1] == meta["stop"] - 60 and np.all(np.diff(t) == 60)
+    assert np.isfinite(s.data).all()
+    # Values written with 17 digits read back as the same doubles in any reader.
+    first = (winter / "profiles.csv").read_text().splitlines()[1].split(",")
+    assert [float(x) for x in first] == list(s.data[0])
+    # PV is zero at night and scaled by each dwelling's size.
+    pv_block = s.block("P_pv_avail")
+    night = (t % 86400) < 3 * 3600
+    assert np.all(pv_block[night] == 0) and pv_block.max() > 0
+    ratio = pv_block[~night & (pv_block[:, 0] > 0)] / np.array(meta["pv_kwp"])
+    assert np.allclose(ratio, ratio[:, :1])
+
+
+def test_pv_size_covers_yearly_use(winter):
+    meta = json.loads((winter / "scenario.json").read_text())
+    use = np.array(meta["annual_household_kwh"]) + np.array(meta["annual_hp_kwh_estimate"])
+    produced = np.array(meta["pv_kwp"]) * meta["pv_yield_kwh_per_kwp"]
+    # Whole 230 Wp panels: within half a panel's yield of the yearly use.
+    assert np.all(np.abs(produced - use) <= 0.5 * pv.PANEL_KWP * meta["pv_yield_kwh_per_kwp"] + 1e-6)
+    assert np.allclose(np.array(meta["pv_kwp"]) / pv.PANEL_KWP, np.rint(np.array(meta["pv_kwp"]) / pv.PANEL_KWP))
+
+
+def test_same_seed_identical_files_different_seed_differs(winter, tmp_path):
+    write_scenario(tmp_path / "again", "winter", seed=5)
+    write_scenario(tmp_path / "other", "winter", seed=6)
+    for name in ("profiles.csv", "scenario.json"):
+        assert (winter / name).read_bytes() == (tmp_path / "again" / name).read_bytes()
+    assert (winter / "profiles.csv").read_bytes() != (tmp_path / "other" / "profiles.csv").read_bytes()
+
+
+def test_daily_totals_of_a_period(winter):
+    s = read_scenario(winter)
+    meta = s.meta
+    days = (meta["stop"] - meta["start"]) / 86400
+    persons = np.array(meta["persons"])
+    litres_60 = s.block("dhw").sum(axis=0) * 35 / 50 / days / persons
+    # Three days are noisy per dwelling; the neighbourhood's mean is near 45 l/person/day.
+    assert 30 < litres_60.mean() < 60
+    kwh_day = s.block("P_load").sum(axis=0) / 60 / 1000 / days
+    # A March day is somewhat above the yearly mean day (longer lighting), within 2500-4500/365 x 2.
+    assert 5 < kwh_day.mean() < 25
+
+
+def test_synthetic_yield_in_the_computed_range():
+    y = pv.annual_yield_kwh_per_kwp(pv.hourly(synthetic())["ac_per_kwp"])
+    assert 860 <= y <= 1050
+
+
+@needs_weather
+def test_real_weather_epw_and_mos_agree_and_feed_the_profiles(tmp_path):
+    epw, mos = read_epw(EPW), read_mos(MOS)
+    assert abs(epw.latitude - 50.8) < 0.01
+    for name in ("ghi", "dni", "dhi", "wind"):
+        assert np.array_equal(getattr(epw, name)[:-1], getattr(mos, name)[:-1])
+    assert np.allclose(epw.T_out[:-1], mos.T_out[:-1])
+    y = pv.annual_yield_kwh_per_kwp(pv.hourly(epw)["ac_per_kwp"])
+    # The reference computed 860-1000 kWh/kWp; this TMYx year is sunnier (GHI ~1113 kWh/m2).
+    assert 860 <= y <= 1060
+    s = write_scenario(tmp_path / "s", "summer", seed=1, weather=str(EPW))
+    assert s.meta["weather"] == str(EPW.resolve())
+    t = s["time"]
+    # At a whole hour h (EPW hour h ends there) the step's mid-point temperature lies between
+    # the file's values of hours h and h+1.
+    on_hour = np.flatnonzero(t % 3600 == 0)[:24]
+    for i in on_hour:
+        h = int(t[i] // 3600)
+        lo, hi = sorted((epw.T_out[h - 1], epw.T_out[h]))
+        assert lo - 1e-9 <= s["T_out"][i] <= hi + 1e-9
+    # Summer irradiance on the south facade peaks in the hundreds of W/m2.
+    assert 200 < s["I_sol_s"].max() < 1000
