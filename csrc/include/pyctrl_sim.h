@@ -55,6 +55,27 @@ PYCTRL_SIM_API int pyctrl_sim_run(const char *model, const char *controller, con
                                   double start_time, double stop_time, double period, double rtol,
                                   const char *params, const char *output, pyctrl_sim_result **result);
 
+/**
+ * pyctrl_sim_run() that can continue from and save a state file (text,
+ * "name = value" per line: time, states, inputs, parameters, string
+ * parameters; see csrc/sim/state_file.h), so that a chain of one-step runs
+ * in separate processes continues one trajectory.
+ *
+ * @param initial_state  file to start from, or NULL/"": its time is the
+ *                       start time (start_time must then be NAN or equal),
+ *                       its states replace initial_state(), its inputs and
+ *                       parameters the defaults (params still override)
+ * @param final_state    file to write at the end of a successful run, or
+ *                       NULL/"" (may be the same path as initial_state)
+ *
+ * controller "none" makes no exchange: the inputs are held.  Models with a
+ * discrete part cannot be saved yet (PYCTRL_SIM_EINVAL).
+ */
+PYCTRL_SIM_API int pyctrl_sim_run_state(const char *model, const char *controller, const char *settings,
+                                        double start_time, double stop_time, double period, double rtol,
+                                        const char *params, const char *output, const char *initial_state,
+                                        const char *final_state, pyctrl_sim_result **result);
+
 PYCTRL_SIM_API int pyctrl_sim_result_rows(const pyctrl_sim_result *r);
 PYCTRL_SIM_API int pyctrl_sim_result_cols(const pyctrl_sim_result *r);
 /** Name of column col (0 is "time"), or NULL if out of range. */

@@ -114,10 +114,11 @@ static void start_python(void)
         const char *running = Py_GetVersion();
         snprintf(expected, sizeof expected, "%d.%d.", PY_MAJOR_VERSION, PY_MINOR_VERSION);
         if (strncmp(running, expected, strlen(expected)) != 0) {
+            /* Only the version number: the rest of Py_GetVersion() is build details. */
             snprintf(python_error, sizeof python_error,
-                     "pyctrl: libpyctrl was built for Python %d.%d but is loaded into Python %.20s; "
+                     "pyctrl: libpyctrl was built for Python %d.%d but is loaded into Python %.*s; "
                      "rebuild pyctrl with that Python (pip install pyctrl in its environment)",
-                     PY_MAJOR_VERSION, PY_MINOR_VERSION, running);
+                     PY_MAJOR_VERSION, PY_MINOR_VERSION, (int)strcspn(running, " "), running);
             return;
         }
         python_ok = 1;

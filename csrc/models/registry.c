@@ -11,11 +11,17 @@
 
 /* Each model folder defines exactly one of these (csrc/models/<name>/model.c). */
 extern const pyctrl_model pyctrl_model_room;
+extern const pyctrl_model pyctrl_model_neighborhood;
+extern const pyctrl_model pyctrl_model_building;
+extern const pyctrl_model pyctrl_model_hydronic;
 
 /* A static table rather than self-registration: no constructors run at
  * load time, and the order of --list-models is fixed. */
 static const pyctrl_model *const registry[] = {
     &pyctrl_model_room,
+    &pyctrl_model_neighborhood,
+    &pyctrl_model_building,
+    &pyctrl_model_hydronic,
 };
 
 int pyctrl_model_count(void)

@@ -14,10 +14,13 @@ add_subdirectory(${PROJECT_SOURCE_DIR}/csrc/models ${CMAKE_CURRENT_BINARY_DIR}/m
 
 add_library(pyctrl_sim SHARED
   run.c
+  integrator.c
+  state_file.c
   describe.c
   error.c
   controller.c
   native_hysteresis.c
+  native_dhw.c ${PROJECT_SOURCE_DIR}/csrc/models/neighborhood/feeder_api.c
   flatjson.c
   writers.c
   $<TARGET_OBJECTS:pyctrl_models>)
@@ -33,3 +36,6 @@ target_link_libraries(pyctrl-sim PRIVATE pyctrl_sim)
 install(TARGETS pyctrl_sim pyctrl-sim
   LIBRARY DESTINATION ${PYCTRL_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${PYCTRL_INSTALL_LIBDIR})
+
+# The FMI 2.0 export (needs the models and SUNDIALS found above).
+add_subdirectory(${PROJECT_SOURCE_DIR}/csrc/fmi ${CMAKE_CURRENT_BINARY_DIR}/fmi)

@@ -39,12 +39,16 @@ static const sim_controller_ops python_ops = {
     python_destroy,
 };
 
+/* native_dhw.c: the neighbourhood reference (hysteresis on each tank top). */
+extern const sim_controller_ops sim_native_dhw_reference_ops;
+
 /* Native controllers by name; a table so that adding one is one line. */
 static const struct {
     const char *name;
     const sim_controller_ops *ops;
 } natives[] = {
     {"native:hysteresis", &sim_native_hysteresis_ops},
+    {"native:dhw_reference", &sim_native_dhw_reference_ops},
 };
 
 const sim_controller_ops *sim_controller_select(const char *target)

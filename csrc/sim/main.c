@@ -28,6 +28,7 @@
 static const char usage[] =
     "usage: pyctrl-sim MODEL --controller TARGET [--settings JSON] --period S --stop-time S\n"
     "                  [--start-time S] [--rtol R] [--param name=value ...] --output FILE [--stats]\n"
+    "                  [--initial-state FILE] [--final-state FILE]\n"
     "       pyctrl-sim --list-models\n"
     "       pyctrl-sim MODEL --describe\n"
     "       pyctrl-sim --help\n"
@@ -37,7 +38,8 @@ static const char usage[] =
     "when sample(startTime, samplePeriod) does.\n"
     "\n"
     "  --controller TARGET  native:hysteresis, or a Python target for pyctrl_new():\n"
-    "                       \"package.module:Name\" or a registered name (\"hysteresis\")\n"
+    "                       \"package.module:Name\" or a registered name (\"hysteresis\"),\n"
+    "                       or none (no exchange: inputs keep their start or --initial-state values)\n"
     "  --settings JSON      controller settings, a JSON object (default {})\n"
     "  --period S           sample period in seconds (> 0)\n"
     "  --start-time S       first sample and start of the integration (default 0)\n"
@@ -46,6 +48,10 @@ static const char usage[] =
     "  --param name=value   override a model parameter (repeatable)\n"
     "  --output FILE        result file: FILE.csv (flushed row by row) or FILE.mat\n"
     "                       (Dymola/OpenModelica MATLAB v4 trajectory)\n"
+    "  --initial-state FILE start from a state file (time, states, inputs, parameters as\n"
+    "                       \"name = value\" lines); its time is the start time\n"
+    "  --final-state FILE   write the state at --stop-time to FILE (may be the --initial-state\n"
+    "                       file); --output is then optional\n"
     "  --stats              print solver counters and run time to stderr\n"
     "  --describe           print MODEL's variables as JSON\n"
     "  --list-models        print the built-in model names\n"
@@ -109,8 +115,9 @@ static int known_model(const char *name)
 int main(int argc, char **argv)
 {
     const char *model = NULL, *controller = NULL, *settings = NULL, *output = NULL;
+    const char *initial_state = NULL, *final_state = NULL;
     double period = 0.0, start_time = 0.0, stop_time = 0.0, rtol = 1e-6;
-    int have_period = 0, have_stop = 0, describe = 0, stats = 0;
+    int have_period = 0, have_stop = 0, have_start = 0, describe = 0, stats = 0;
     char *params = NULL;
     size_t params_len = 0;
     pyctrl_sim_result *result = NULL;
@@ -162,7 +169,8 @@ int main(int argc, char **argv)
         if (strcmp(option, "--controller") != 0 && strcmp(option, "--settings") != 0 &&
             strcmp(option, "--period") != 0 && strcmp(option, "--start-time") != 0 &&
             strcmp(option, "--stop-time") != 0 && strcmp(option, "--rtol") != 0 &&
-            strcmp(option, "--param") != 0 && strcmp(option, "--output") != 0) {
+            strcmp(option, "--param") != 0 && strcmp(option, "--output") != 0 &&
+            strcmp(option, "--initial-state") != 0 && strcmp(option, "--final-state") != 0) {
             status = usage_error("unknown option \"%s\"%s", arg, "");
             goto cleanup;
         }
@@ -179,6 +187,10 @@ int main(int argc, char **argv)
             settings = value;
         } else if (strcmp(option, "--output") == 0) {
             output = value;
+        } else if (strcmp(option, "--initial-state") == 0) {
+            initial_state = value;
+        } else if (strcmp(option, "--final-state") == 0) {
+            final_state = value;
         } else if (strcmp(option, "--period") == 0) {
             if (parse_number(option, value, &period) != 0) {
                 goto cleanup;
@@ -188,6 +200,7 @@ int main(int argc, char **argv)
             if (parse_number(option, value, &start_time) != 0) {
                 goto cleanup;
             }
+            have_start = 1;
         } else if (strcmp(option, "--stop-time") == 0) {
             if (parse_number(option, value, &stop_time) != 0) {
                 goto cleanup;
@@ -249,7 +262,8 @@ int main(int argc, char **argv)
         status = usage_error("missing --stop-time S%s%s", "", "");
         goto cleanup;
     }
-    if (output == NULL || output[0] == '\0') {
+    /* A chain of one-step runs needs only the state file, not a trajectory. */
+    if ((output == NULL || output[0] == '\0') && final_state == NULL) {
         status = usage_error("missing --output FILE (.csv or .mat); results are never written to stdout%s%s", "",
                              "");
         goto cleanup;
@@ -265,7 +279,12 @@ int main(int argc, char **argv)
     sigaction(SIGTERM, &sa, NULL);
 
     t_begin = now_seconds();
-    rc = pyctrl_sim_run(model, controller, settings, start_time, stop_time, period, rtol, params, output, &result);
+    /* Without --start-time, a run from a state file starts at its time. */
+    if (!have_start && initial_state != NULL) {
+        start_time = NAN;
+    }
+    rc = pyctrl_sim_run_state(model, controller, settings, start_time, stop_time, period, rtol, params, output,
+                              initial_state, final_state, &result);
     if (stats && result != NULL) {
         long steps = 0, nfe = 0, nex = 0;
         pyctrl_sim_result_stats(result, &steps, &nfe, &nex);

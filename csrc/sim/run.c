@@ -1,14 +1,20 @@
 /*
  * run.c - the pyctrl_sim_run() loop: what Modelica-generated code does for
- * a plant + sampled controller, with SUNDIALS CVODE (BDF, Newton, dense).
+ * a plant + sampled controller, with SUNDIALS CVODE (integrator.c: BDF,
+ * Newton, dense or banded).
  *
- *   init:    parameters, x0, controller = create(target, settings)
+ *   init:    parameters (defaults, --initial-state file, --param), x0
+ *            (initial_state() or the file), controller = create(target, settings)
  *   sample k (t_k = start + k*period while t_k <= stop):
- *            integrate to t_k (CVodeSetStopTime: never past the event),
+ *            integrate to t_k (never past the event),
  *            u = measurements(t_k), y = exchange(t_k, u), inputs = y,
- *            record the post-event row, CVodeReInit (inputs jumped)
- *   end:     integrate to stop if it is not a sample, record it,
- *            destroy the controller (always, also on error)
+ *            record the post-event row, restart CVODE (inputs jumped)
+ *   end:     integrate to stop if it is not a sample, record it, write the
+ *            --final-state file, destroy the controller (always, also on error)
+ *
+ * Controller "none" makes no exchange: the inputs keep their start values
+ * or those of the --initial-state file (a master process then commands
+ * the plant through state files, one process per step).
  *
  * The per-sample path does no allocation and no formatting besides the
  * CSV row: every buffer is sized before the first sample.
@@ -17,15 +23,10 @@
  */
 #include "pyctrl_sim.h"
 
+#include "integrator.h"
 #include "pyctrl_model.h"
 #include "sim_internal.h"
-
-#include <cvode/cvode.h>
-#include <nvector/nvector_serial.h>
-#include <sunlinsol/sunlinsol_band.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_band.h>
-#include <sunmatrix/sunmatrix_dense.h>
+#include "state_file.h"
 
 #include <errno.h>
 #include <float.h>
@@ -37,10 +38,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define SIM_ATOL 1e-8
-/* CVODE's default of 500 steps per CVode() call is too low for long sample
- * periods; this still catches a solver that is stuck. */
-#define SIM_MAX_STEPS 100000L
+/* The controller target that makes no exchange (inputs are held). */
+#define SIM_NO_CONTROLLER "none"
 
 struct pyctrl_sim_result {
     int rows;
@@ -74,8 +73,9 @@ typedef struct sim_state {
     const char **param_descriptions;
     const char **strings;  /* string parameter values, "" when not set */
     char *string_store;    /* copies of the --param texts they point into */
+    char *file_store;      /* copies of the --initial-state strings they point into */
+    double *x0;            /* the state at the start (initial_state() or the file) */
     void *data;            /* what the model's setup() made, or NULL */
-    char cvode_msg[512]; /* last message from CVODE's error handler */
 } sim_state;
 
 static volatile sig_atomic_t stop_requested;
@@ -259,34 +259,6 @@ static int apply_params(const pyctrl_model *m, double *p, const char **strings, 
     return 0;
 }
 
-/* ---- CVODE glue ---- */
-
-static int rhs(realtype t, N_Vector x, N_Vector dx, void *user_data)
-{
-    sim_state *s = user_data;
-    /* Positive = recoverable: CVODE retries with a smaller step. */
-    return s->m->derivatives(s->data, s->p, t, N_VGetArrayPointer(x), s->u, N_VGetArrayPointer(dx)) != 0 ? 1 : 0;
-}
-
-static void cvode_error(int error_code, const char *module, const char *function, char *msg, void *user_data)
-{
-    sim_state *s = user_data;
-    snprintf(s->cvode_msg, sizeof s->cvode_msg, "%s %s (%d): %s", module, function, error_code, msg);
-}
-
-/* CVodeReInit zeroes CVODE's counters, so they are summed before each. */
-static void add_counters(void *cvode, pyctrl_sim_result *r)
-{
-    long steps = 0, nfe = 0, nfe_ls = 0;
-    CVodeGetNumSteps(cvode, &steps);
-    CVodeGetNumRhsEvals(cvode, &nfe);
-    /* The dense Jacobian is built by finite differences: those RHS calls
-     * are counted separately by the linear solver interface. */
-    CVodeGetNumLinRhsEvals(cvode, &nfe_ls);
-    r->steps += steps;
-    r->rhs_evals += nfe + nfe_ls;
-}
-
 /* ---- the run ---- */
 
 static void fill_row(const sim_state *s, const pyctrl_sim_result *r, double t, const double *x, double *row)
@@ -343,79 +315,49 @@ static int build_columns(const pyctrl_model *m, column *columns, const char **na
     return n;
 }
 
-/*
- * Integrate from *t_prev to t_end.  A model with a discrete part is stopped
- * at each of its instants j*discrete_period on the way; update() runs there,
- * and if it changed what the derivatives depend on, CVODE restarts.
- */
-static int advance(sim_state *s, void *cvode, N_Vector x, double *t_prev, double t_end, pyctrl_sim_result *r)
+static void add_counters(const sim_integrator *it, pyctrl_sim_result *r)
 {
-    const pyctrl_model *m = s->m;
-    const double dp = m->update != NULL ? m->discrete_period : 0.0;
-    while (*t_prev < t_end) {
-        double t_next = t_end;
-        int discrete = 0;
-        realtype t_reached = *t_prev;
-        if (dp > 0.0) {
-            /* The next instant strictly after t_prev; one within rounding
-             * of t_end is t_end itself (samples often coincide with it). */
-            double t_d = (floor(*t_prev / dp * (1.0 + 4.0 * DBL_EPSILON)) + 1.0) * dp;
-            if (t_d <= t_end + 4.0 * DBL_EPSILON * fabs(t_end)) {
-                t_next = t_d < t_end ? t_d : t_end;
-                discrete = 1;
-            }
-        }
-        CVodeSetStopTime(cvode, t_next);
-        if (CVode(cvode, t_next, x, &t_reached, CV_NORMAL) < 0) {
-            sim_set_error("pyctrl-sim: CVODE failed integrating model %s from t=%.17g to t=%.17g: %s", m->name,
-                          *t_prev, t_next, s->cvode_msg);
-            return -1;
-        }
-        *t_prev = t_next;
-        if (discrete) {
-            int changed = m->update(s->data, s->p, t_next, N_VGetArrayPointer(x), s->u);
-            if (changed < 0) {
-                sim_set_error("pyctrl-sim: model %s: discrete update failed at t=%.17g", m->name, t_next);
-                return -1;
-            }
-            if (changed > 0) {
-                add_counters(cvode, r);
-                if (CVodeReInit(cvode, t_next, x) != CV_SUCCESS) {
-                    sim_set_error("pyctrl-sim: CVodeReInit at t=%.17g failed: %s", t_next, s->cvode_msg);
-                    return -1;
-                }
-            }
-        }
-    }
-    return 0;
+    sim_integrator_counters(it, &r->steps, &r->rhs_evals);
 }
 
 int pyctrl_sim_run(const char *model, const char *controller, const char *settings, double start_time,
                    double stop_time, double period, double rtol, const char *params, const char *output,
                    pyctrl_sim_result **result)
 {
+    return pyctrl_sim_run_state(model, controller, settings, start_time, stop_time, period, rtol, params, output,
+                                NULL, NULL, result);
+}
+
+int pyctrl_sim_run_state(const char *model, const char *controller, const char *settings, double start_time,
+                         double stop_time, double period, double rtol, const char *params, const char *output,
+                         const char *initial_state, const char *final_state, pyctrl_sim_result **result)
+{
     const pyctrl_model *m = NULL;
-    const sim_controller_ops *ops;
+    const sim_controller_ops *ops = NULL;
     sim_state s;
     pyctrl_sim_result *r = NULL;
     sim_writer *writer = NULL;
+    sim_integrator *integ = NULL;
     void *ctrl = NULL;
-    SUNContext sunctx = NULL;
-    N_Vector x = NULL;
-    SUNMatrix jac = NULL;
-    SUNLinearSolver ls = NULL;
-    void *cvode = NULL;
-    double *xd, *row;
-    double n_samples_d, t_prev, t_last_sample;
+    const double *xd;
+    double *row;
+    double n_samples_d, t_prev, t_last_sample, t_file = 0.0;
     long k, n_samples;
     int rc = PYCTRL_SIM_EINVAL;
-    int started = 0;
+    int started = 0, have_controller;
     int i, ncols_max, jumped;
+    char err[1024];
 
     memset(&s, 0, sizeof s);
     sim_clear_error();
     if (result != NULL) {
         *result = NULL;
+    }
+    if (initial_state != NULL && initial_state[0] == '\0') {
+        initial_state = NULL;
+    }
+    if (final_state != NULL && final_state[0] == '\0') {
+        final_state = NULL;
     }
 
     /* -- validate everything before anything is created -- */
@@ -427,6 +369,46 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
         sim_set_error("pyctrl-sim: --controller is required (e.g. native:hysteresis or pyctrl.controllers:Hysteresis)");
         goto cleanup;
     }
+    if ((initial_state != NULL && sim_state_file_supported(m, "--initial-state") != 0) ||
+        (final_state != NULL && sim_state_file_supported(m, "--final-state") != 0)) {
+        goto cleanup;
+    }
+
+    /* -- the state to start from: defaults, then the file, then --param -- */
+    s.m = m;
+    s.p = calloc((size_t)m->n_params + 1, sizeof(double));
+    s.u = calloc((size_t)m->n_inputs + 1, sizeof(double));
+    s.x0 = calloc((size_t)m->n_states + 1, sizeof(double));
+    s.strings = calloc((size_t)m->n_string_params + 1, sizeof *s.strings);
+    s.string_store = malloc(params != NULL ? strlen(params) + 1 : 1);
+    if (s.p == NULL || s.u == NULL || s.x0 == NULL || s.strings == NULL || s.string_store == NULL) {
+        sim_set_error("pyctrl-sim: out of memory setting up model %s", m->name);
+        goto cleanup;
+    }
+    pyctrl_model_defaults(m, s.p, s.u);
+    for (i = 0; i < m->n_string_params; i++) {
+        s.strings[i] = "";
+    }
+    if (initial_state != NULL) {
+        if (sim_state_file_read(initial_state, m, &t_file, s.x0, s.u, s.p, s.strings, &s.file_store) != 0) {
+            goto cleanup;
+        }
+        /* The file's time is the start; an explicit --start-time must agree
+         * (within rounding of a time printed by another program). */
+        if (isnan(start_time)) {
+            start_time = t_file;
+        } else if (fabs(start_time - t_file) > 1e-9 * fmax(1.0, fabs(t_file))) {
+            sim_set_error("pyctrl-sim: --start-time %.17g differs from time = %.17g in --initial-state %s",
+                          start_time, t_file, initial_state);
+            goto cleanup;
+        } else {
+            start_time = t_file;
+        }
+    }
+    if (apply_params(m, s.p, s.strings, s.string_store, params) != 0) {
+        goto cleanup;
+    }
+
     if (!isfinite(start_time) || !isfinite(stop_time)) {
         sim_set_error("pyctrl-sim: --start-time and --stop-time must be finite, got %g and %g", start_time, stop_time);
         goto cleanup;
@@ -452,15 +434,15 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
         goto cleanup;
     }
     n_samples = (long)n_samples_d;
-    ops = sim_controller_select(controller);
-    if (ops == NULL) {
-        goto cleanup;
+    have_controller = strcmp(controller, SIM_NO_CONTROLLER) != 0;
+    if (have_controller) {
+        ops = sim_controller_select(controller);
+        if (ops == NULL) {
+            goto cleanup;
+        }
     }
 
     /* -- allocate everything the loop needs -- */
-    s.m = m;
-    s.p = calloc((size_t)m->n_params + 1, sizeof(double));
-    s.u = calloc((size_t)m->n_inputs + 1, sizeof(double));
     s.out = calloc((size_t)m->n_outputs + 1, sizeof(double));
     s.cu = calloc((size_t)m->n_measurements + 1, sizeof(double));
     s.cy = calloc((size_t)m->n_commands + 1, sizeof(double));
@@ -469,8 +451,8 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
     s.param_names = calloc((size_t)m->n_params + 1, sizeof *s.param_names);
     s.param_descriptions = calloc((size_t)m->n_params + 1, sizeof *s.param_descriptions);
     r = calloc(1, sizeof *r);
-    if (s.p == NULL || s.u == NULL || s.out == NULL || s.cu == NULL || s.cy == NULL || s.columns == NULL ||
-        s.descriptions == NULL || s.param_names == NULL || s.param_descriptions == NULL || r == NULL) {
+    if (s.out == NULL || s.cu == NULL || s.cy == NULL || s.columns == NULL || s.descriptions == NULL ||
+        s.param_names == NULL || s.param_descriptions == NULL || r == NULL) {
         sim_set_error("pyctrl-sim: out of memory setting up model %s", m->name);
         goto cleanup;
     }
@@ -492,21 +474,7 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
         s.param_descriptions[i] = v->description;
     }
 
-    pyctrl_model_defaults(m, s.p, s.u);
-    s.strings = calloc((size_t)m->n_string_params + 1, sizeof *s.strings);
-    s.string_store = malloc(params != NULL ? strlen(params) + 1 : 1);
-    if (s.strings == NULL || s.string_store == NULL) {
-        sim_set_error("pyctrl-sim: out of memory setting up model %s", m->name);
-        goto cleanup;
-    }
-    for (i = 0; i < m->n_string_params; i++) {
-        s.strings[i] = "";
-    }
-    if (apply_params(m, s.p, s.strings, s.string_store, params) != 0) {
-        goto cleanup;
-    }
     if (m->setup != NULL) {
-        char err[1024];
         err[0] = '\0';
         if (m->setup(s.p, s.strings, &s.data, err, (int)sizeof err) != 0) {
             sim_set_error("pyctrl-sim: model %s: %s", m->name, err[0] ? err : "setup failed");
@@ -526,50 +494,29 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
 
     /* -- solver -- */
     rc = PYCTRL_SIM_EFAIL;
-    if (SUNContext_Create(NULL, &sunctx) != 0) {
-        sim_set_error("pyctrl-sim: SUNContext_Create failed");
+    if (initial_state == NULL) {
+        if (m->initial_state(s.data, s.p, start_time, s.x0) != 0) {
+            sim_set_error("pyctrl-sim: model %s: initial state could not be computed from the parameters", m->name);
+            goto cleanup;
+        }
+        if (m->update != NULL && m->update(s.data, s.p, start_time, s.x0, s.u) < 0) {
+            sim_set_error("pyctrl-sim: model %s: discrete update failed at t=%.17g", m->name, start_time);
+            goto cleanup;
+        }
+    }
+    integ = sim_integrator_new(m, s.data, s.p, s.u, start_time, s.x0, rtol, SIM_INTEGRATOR_ATOL, err, sizeof err);
+    if (integ == NULL) {
+        sim_set_error("pyctrl-sim: %s", err);
         goto cleanup;
     }
-    x = N_VNew_Serial(m->n_states, sunctx);
-    if (x == NULL) {
-        sim_set_error("pyctrl-sim: N_VNew_Serial(%d) failed", m->n_states);
-        goto cleanup;
-    }
-    xd = N_VGetArrayPointer(x);
-    if (m->initial_state(s.data, s.p, start_time, xd) != 0) {
-        sim_set_error("pyctrl-sim: model %s: initial state could not be computed from the parameters", m->name);
-        goto cleanup;
-    }
-    if (m->update != NULL && m->update(s.data, s.p, start_time, xd, s.u) < 0) {
-        sim_set_error("pyctrl-sim: model %s: discrete update failed at t=%.17g", m->name, start_time);
-        goto cleanup;
-    }
-    cvode = CVodeCreate(CV_BDF, sunctx);
-    if (cvode == NULL) {
-        sim_set_error("pyctrl-sim: CVodeCreate failed");
-        goto cleanup;
-    }
-    if (m->half_bandwidth > 0 && m->half_bandwidth < m->n_states - 1) {
-        jac = SUNBandMatrix(m->n_states, m->half_bandwidth, m->half_bandwidth, sunctx);
-        ls = jac != NULL ? SUNLinSol_Band(x, jac, sunctx) : NULL;
-    } else {
-        jac = SUNDenseMatrix(m->n_states, m->n_states, sunctx);
-        ls = jac != NULL ? SUNLinSol_Dense(x, jac, sunctx) : NULL;
-    }
-    if (CVodeSetErrHandlerFn(cvode, cvode_error, &s) != CV_SUCCESS ||
-        CVodeInit(cvode, rhs, start_time, x) != CV_SUCCESS ||
-        CVodeSStolerances(cvode, rtol, SIM_ATOL) != CV_SUCCESS ||
-        CVodeSetUserData(cvode, &s) != CV_SUCCESS ||
-        ls == NULL || CVodeSetLinearSolver(cvode, ls, jac) != CV_SUCCESS ||
-        CVodeSetMaxNumSteps(cvode, SIM_MAX_STEPS) != CV_SUCCESS) {
-        sim_set_error("pyctrl-sim: setting up CVODE for model %s failed: %s", m->name, s.cvode_msg);
-        goto cleanup;
-    }
+    xd = sim_integrator_state(integ);
 
     /* -- controller (initialisation, like the ExternalObject constructor) -- */
-    ctrl = ops->create(controller, settings, m->n_measurements, m->n_commands);
-    if (ctrl == NULL) {
-        goto cleanup;
+    if (have_controller) {
+        ctrl = ops->create(controller, settings, m->n_measurements, m->n_commands);
+        if (ctrl == NULL) {
+            goto cleanup;
+        }
     }
     started = 1;
 
@@ -581,31 +528,37 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
         if (t_k > stop_time) {
             t_k = stop_time; /* only within the rounding slack above */
         }
-        if (t_k > t_prev && advance(&s, cvode, x, &t_prev, t_k, r) != 0) {
+        if (t_k > t_prev && sim_integrator_advance(integ, t_k) != 0) {
+            sim_set_error("pyctrl-sim: %s", sim_integrator_error(integ));
             goto cleanup;
         }
+        jumped = 0;
+        if (have_controller) {
+            if (m->outputs(s.data, s.p, t_k, xd, s.u, s.out) != 0) {
+                sim_set_error("pyctrl-sim: model %s: outputs could not be evaluated at t=%.17g", m->name, t_k);
+                goto cleanup;
+            }
+            for (i = 0; i < m->n_measurements; i++) {
+                s.cu[i] = s.out[m->measurements[i]];
+            }
+            if (ops->exchange(ctrl, t_k, s.cu, m->n_measurements, s.cy, m->n_commands) != 0) {
+                sim_set_error("pyctrl-sim: controller %s failed at t=%.17g: %s", controller, t_k, ops->last_error());
+                goto cleanup;
+            }
+            r->exchanges++;
+            for (i = 0; i < m->n_commands; i++) {
+                /* != also catches a NaN command: that restarts too. */
+                if (!(s.u[m->commands[i]] == s.cy[i])) {
+                    jumped = 1;
+                }
+                s.u[m->commands[i]] = s.cy[i];
+            }
+        }
+        /* Post-event values: outputs that depend on the inputs changed. */
         if (m->outputs(s.data, s.p, t_k, xd, s.u, s.out) != 0) {
             sim_set_error("pyctrl-sim: model %s: outputs could not be evaluated at t=%.17g", m->name, t_k);
             goto cleanup;
         }
-        for (i = 0; i < m->n_measurements; i++) {
-            s.cu[i] = s.out[m->measurements[i]];
-        }
-        if (ops->exchange(ctrl, t_k, s.cu, m->n_measurements, s.cy, m->n_commands) != 0) {
-            sim_set_error("pyctrl-sim: controller %s failed at t=%.17g: %s", controller, t_k, ops->last_error());
-            goto cleanup;
-        }
-        r->exchanges++;
-        jumped = 0;
-        for (i = 0; i < m->n_commands; i++) {
-            /* != also catches a NaN command: that restarts too. */
-            if (!(s.u[m->commands[i]] == s.cy[i])) {
-                jumped = 1;
-            }
-            s.u[m->commands[i]] = s.cy[i];
-        }
-        /* Post-event values: outputs that depend on the inputs changed. */
-        m->outputs(s.data, s.p, t_k, xd, s.u, s.out);
         row = r->data + (size_t)r->rows * (size_t)r->cols;
         fill_row(&s, r, t_k, xd, row);
         r->rows++;
@@ -617,12 +570,9 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
          * Modelica tool does after an event).  If every input kept its
          * value, the ODE is smooth through t_k and restarting would only
          * cost steps (order 1, tiny h), so the history is kept. */
-        if (jumped || k == 0) {
-            add_counters(cvode, r);
-            if (CVodeReInit(cvode, t_k, x) != CV_SUCCESS) {
-                sim_set_error("pyctrl-sim: CVodeReInit at t=%.17g failed: %s", t_k, s.cvode_msg);
-                goto cleanup;
-            }
+        if ((jumped || k == 0) && sim_integrator_reinit(integ) != 0) {
+            sim_set_error("pyctrl-sim: %s", sim_integrator_error(integ));
+            goto cleanup;
         }
         t_prev = t_k;
         t_last_sample = t_k;
@@ -635,7 +585,8 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
 
     /* -- the stop time, if it is not a sample instant -- */
     if (stop_time > t_last_sample) {
-        if (advance(&s, cvode, x, &t_prev, stop_time, r) != 0) {
+        if (sim_integrator_advance(integ, stop_time) != 0) {
+            sim_set_error("pyctrl-sim: %s", sim_integrator_error(integ));
             goto cleanup;
         }
         m->outputs(s.data, s.p, stop_time, xd, s.u, s.out);
@@ -646,14 +597,20 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
             goto cleanup;
         }
     }
+    /* The state to continue from: the integrator's time is stop_time here
+     * (or the last sample, when they coincide within rounding). */
+    if (final_state != NULL &&
+        sim_state_file_write(final_state, m, sim_integrator_time(integ), xd, s.u, s.p, s.strings, s.out) != 0) {
+        goto cleanup;
+    }
     rc = PYCTRL_SIM_OK;
 
 cleanup:
     if (ctrl != NULL) {
         ops->destroy(ctrl);
     }
-    if (cvode != NULL && r != NULL) {
-        add_counters(cvode, r);
+    if (integ != NULL && r != NULL) {
+        add_counters(integ, r);
     }
     if (writer != NULL) {
         /* Keep what was computed, also after a failure (.mat: only if
@@ -666,21 +623,10 @@ cleanup:
             sim_writer_abort(writer);
         }
     }
-    CVodeFree(&cvode);
-    if (ls != NULL) {
-        SUNLinSolFree(ls);
-    }
-    if (jac != NULL) {
-        SUNMatDestroy(jac);
-    }
-    if (x != NULL) {
-        N_VDestroy(x);
-    }
-    if (sunctx != NULL) {
-        SUNContext_Free(&sunctx);
-    }
+    sim_integrator_free(integ);
     free(s.p);
     free(s.u);
+    free(s.x0);
     free(s.out);
     free(s.cu);
     free(s.cy);
@@ -690,6 +636,7 @@ cleanup:
     free(s.param_descriptions);
     free((void *)s.strings);
     free(s.string_store);
+    free(s.file_store);
     if (m != NULL && m->teardown != NULL) {
         m->teardown(s.data);
     }

@@ -6,6 +6,7 @@ live here.  The per-exchange fast path (copy u in, call the bound method,
 read y out) is C, in csrc/lib/pyctrl.c.
 """
 import math
+import numbers
 import os
 import traceback
 
@@ -46,7 +47,10 @@ def coerce(result, ny):
         raise ExchangeError(f"returned None, expected {ny} numbers")
     if isinstance(result, (str, bytes)):
         raise ExchangeError(f"returned a {type(result).__name__} {_describe(result)}, expected {ny} numbers")
-    if np.isscalar(result) or (isinstance(result, np.ndarray) and result.ndim == 0):
+    # Not np.isscalar(): it counts memoryview as a scalar, so a memoryview of
+    # doubles the C fast path takes would be refused here when it is not
+    # exactly float64[ny] (found by tests/fuzz/fuzz_outputs.py).
+    if isinstance(result, (numbers.Number, np.generic)) or (isinstance(result, np.ndarray) and result.ndim == 0):
         values = [result]
     elif isinstance(result, np.ndarray):
         if result.ndim != 1:
@@ -63,7 +67,8 @@ def coerce(result, ny):
         raise ExchangeError(f"returned {len(values)} values, expected {ny}")
     out = np.empty(ny, dtype=np.float64)
     for i, v in enumerate(values):
-        if isinstance(v, (str, bytes)) or v is None:
+        # complex: numpy would drop the imaginary part with only a warning.
+        if isinstance(v, (str, bytes, complex, np.complexfloating)) or v is None:
             raise ExchangeError(f"output {i} is {_describe(v)} ({type(v).__name__}), not a number")
         try:
             out[i] = float(v)

@@ -34,7 +34,11 @@ void pyctrl_sim_result_free(pyctrl_sim_result *r);
 int pyctrl_sim_result_stats(const pyctrl_sim_result *r, long *steps, long *rhs_evals, long *exchanges);
 const char *pyctrl_sim_last_error(void);
 const char *pyctrl_sim_describe(const char *model);
+void pyctrl_sim_request_stop(void);
 """
+
+#: pyctrl_sim_run's status for a run stopped by pyctrl_sim_request_stop().
+_ESTOPPED = 3
 
 _lock = threading.Lock()
 _ffi = None
@@ -205,6 +209,13 @@ def simulate(model, controller, settings=None, *, period, stop_time, start_time=
     Raises pyctrl.errors.SimulationError with the harness' error text (for a
     failing Python controller: its exception and traceback); its ``partial``
     attribute holds the rows computed before the failure, or None.
+
+    Ctrl-C (KeyboardInterrupt) stops the run cleanly at its next sample
+    instant: the output file is complete up to there, and the
+    KeyboardInterrupt is raised again with a ``partial`` attribute holding
+    the rows computed so far (a Result, or None).  To make this possible the
+    harness runs in a helper thread while this one waits, so a Python
+    controller is called from that helper thread.
     """
     ffi, lib = _load()
     settings_text = _settings_text(settings)
@@ -212,12 +223,10 @@ def simulate(model, controller, settings=None, *, period, stop_time, start_time=
     output_text = None if output is None else os.fspath(output)
     keep = []  # the char[] buffers must outlive the call
     out = ffi.new("pyctrl_sim_result **")
-    rc = lib.pyctrl_sim_run(
-        _cstr(ffi, str(model), keep), _cstr(ffi, str(controller), keep), _cstr(ffi, settings_text, keep),
-        float(start_time), float(stop_time), float(period), float(rtol),
-        _cstr(ffi, params_text, keep), _cstr(ffi, output_text, keep), out)
-    # Read the message at once: it is per thread and the next call replaces it.
-    message = _text(ffi, lib.pyctrl_sim_last_error()) if rc != 0 else ""
+    args = (_cstr(ffi, str(model), keep), _cstr(ffi, str(controller), keep), _cstr(ffi, settings_text, keep),
+            float(start_time), float(stop_time), float(period), float(rtol),
+            _cstr(ffi, params_text, keep), _cstr(ffi, output_text, keep), out)
+    rc, message, interrupt = _run_interruptibly(ffi, lib, args)
     handle = out[0]
     result = None
     if handle != ffi.NULL:
@@ -225,6 +234,9 @@ def simulate(model, controller, settings=None, *, period, stop_time, start_time=
             result = _take_result(ffi, lib, handle)
         finally:
             lib.pyctrl_sim_result_free(handle)
+    if interrupt is not None:
+        interrupt.partial = result if result is not None and len(result) else None
+        raise interrupt
     if rc != 0:
         if not message:
             message = f"pyctrl.simulate: pyctrl_sim_run failed with code {rc} and gave no message"
@@ -232,6 +244,58 @@ def simulate(model, controller, settings=None, *, period, stop_time, start_time=
     if result is None:
         raise SimulationError("pyctrl.simulate: pyctrl_sim_run succeeded but returned no result")
     return result
+
+
+def _run_interruptibly(ffi, lib, args):
+    """pyctrl_sim_run(*args) in a helper thread; returns (rc, message, KeyboardInterrupt or None).
+
+    Python delivers Ctrl-C only to the main thread and only between
+    bytecodes, never inside a C call; running the C loop in a helper thread
+    keeps this thread in Python, waiting, where the KeyboardInterrupt
+    arrives.  It then asks the run to stop at its next sample and waits for
+    the rows written so far.  Further Ctrl-Cs while it winds down only
+    repeat the request: returning before the run has stopped would free the
+    buffers it still uses.
+    """
+    box = {}
+    # Waited on instead of Thread.join(): in Python 3.11 a join() that a
+    # KeyboardInterrupt interrupts can mark the thread finished while it
+    # still runs, and is_alive() would then lie.
+    done = threading.Event()
+
+    def work():
+        try:
+            box["rc"] = lib.pyctrl_sim_run(*args)
+            # The message is per thread: read it in the thread that ran.
+            box["message"] = _text(ffi, lib.pyctrl_sim_last_error()) if box["rc"] != 0 else ""
+        finally:
+            done.set()
+
+    worker = threading.Thread(target=work, name="pyctrl.simulate", daemon=True)
+    interrupt = None
+    worker.start()
+    while True:
+        # The whole wait is inside the try: the KeyboardInterrupt can come
+        # at any bytecode, also in done.wait().
+        try:
+            # A timeout, so that a signal that reached another thread is
+            # still seen within a quarter second.
+            while not done.wait(0.25):
+                pass
+            break
+        except KeyboardInterrupt as e:
+            if interrupt is None:
+                interrupt = e
+            if not done.is_set():
+                lib.pyctrl_sim_request_stop()
+    rc = box.get("rc", -1)
+    if interrupt is not None and rc != _ESTOPPED:
+        # The run ended on its own before it saw the request, which is then
+        # still pending and would stop the next run at its first sample;
+        # a call that fails its argument check clears it.
+        lib.pyctrl_sim_run(ffi.NULL, ffi.NULL, ffi.NULL, 0.0, 0.0, 0.0, 0.0, ffi.NULL, ffi.NULL, ffi.NULL)
+    worker.join()
+    return rc, box.get("message", "pyctrl.simulate: the harness thread ended without a status"), interrupt
 
 
 def describe(model):

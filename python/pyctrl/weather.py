@@ -1,0 +1,383 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Weather for the building models: EPW and Modelica TMY3 ``.mos`` readers, a seeded
+synthetic year, and a ``.mos`` writer that ``pyctrl-sim``'s C reader reads.
+
+The conventions are those of ``csrc/models/weather.h`` (tests check that both agree):
+
+- Row ``k`` of a table is at ``t_k = t_0 + k*step`` seconds from January 1, 00:00 local
+  standard time.  EPW hour ``h`` (1..24) of day ``n`` is at ``(n-1)*86400 + h*3600``;
+  ``.mos`` rows carry their time in column 1.
+- Temperature is a value at ``t_k``; radiation is the mean over the step ending at ``t_k``
+  and so is placed at ``t_k - step/2``.
+- Linear interpolation between rows; the table repeats with period ``n*step`` (a year for
+  EPW and TMY3 files).
+"""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import SettingsError
+
+__all__ = ["Weather", "read", "read_epw", "read_mos", "synthetic", "write_mos"]
+
+SECONDS_PER_DAY = 86400.0
+SECONDS_PER_YEAR = 365 * SECONDS_PER_DAY
+_DAYS_BEFORE_MONTH = (0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334)
+# 1-based columns of a TMY3 .mos table (Modelica Buildings' ReaderTMY3).
+_MOS_TIME, _MOS_T, _MOS_GHI, _MOS_DNI, _MOS_DHI = 1, 2, 9, 10, 11
+
+
+@dataclass(frozen=True)
+class Weather:
+    """A regular weather table (see the module docstring for the time conventions).
+
+    Attributes
+    ----------
+    time : numpy.ndarray
+        Row times in s from January 1, 00:00 local standard time.
+    T_dry : numpy.ndarray
+        Dry-bulb temperature in degC at ``time``.
+    ghi, dni, dhi : numpy.ndarray
+        Global horizontal, direct normal and diffuse horizontal irradiance in W/m2, means
+        over the step ending at ``time``.
+    latitude, longitude : float
+        Site in degrees north and east.
+    time_zone : float
+        Hours east of UTC of the local standard time.
+    """
+
+    time: np.ndarray
+    T_dry: np.ndarray
+    ghi: np.ndarray
+    dni: np.ndarray
+    dhi: np.ndarray
+    latitude: float
+    longitude: float
+    time_zone: float
+
+    @property
+    def step(self) -> float:
+        """Spacing of the rows in s (whole seconds when within 1 ms of one, as in C)."""
+        n = len(self.time)
+        dt = (float(self.time[-1]) - float(self.time[0])) / (n - 1)
+        return float(round(dt)) if abs(dt - round(dt)) < 1e-3 else dt
+
+    def _interp(self, column: np.ndarray, t: np.ndarray) -> np.ndarray:
+        n, dt = len(self.time), self.step
+        s = np.mod(np.asarray(t, dtype=float) - float(self.time[0]), n * dt)
+        pos = s / dt
+        k = np.minimum(np.floor(pos).astype(np.int64), n - 1)
+        frac = pos - k
+        k1 = np.where(k + 1 < n, k + 1, 0)
+        return column[k] + frac * (column[k1] - column[k])
+
+    def at(self, t) -> dict:
+        """Weather at time(s) ``t`` (s): a dict of arrays ``T_dry``, ``ghi``, ``dni``, ``dhi``."""
+        t = np.asarray(t, dtype=float)
+        t_rad = t + 0.5 * self.step
+        return {
+            "T_dry": self._interp(self.T_dry, t),
+            "ghi": self._interp(self.ghi, t_rad),
+            "dni": self._interp(self.dni, t_rad),
+            "dhi": self._interp(self.dhi, t_rad),
+        }
+
+
+def _check_location(fields, path, line_no):
+    if len(fields) < 9:
+        raise SettingsError(f"weather file {path} line {line_no}: LOCATION has {len(fields)} fields, expected at least 9")
+    values = []
+    for i, what in enumerate(("latitude", "longitude", "time zone")):
+        try:
+            values.append(float(fields[6 + i]))
+        except ValueError:
+            raise SettingsError(f"weather file {path} line {line_no}: LOCATION field {7 + i} ({what}) is not a "
+                                f"number: {fields[6 + i]!r}") from None
+    lat, lon, tz = values
+    if abs(lat) > 90 or abs(lon) > 180 or abs(tz) > 14:
+        raise SettingsError(f"weather file {path} line {line_no}: LOCATION latitude {lat}, longitude {lon} or "
+                            f"time zone {tz} out of range")
+    return lat, lon, tz
+
+
+def _check_range(values, lines, lo, hi, what, field, path):
+    bad = np.flatnonzero(~((values >= lo) & (values <= hi)))
+    if bad.size:
+        i = bad[0]
+        raise SettingsError(f"weather file {path} line {lines[i]}: field {field} ({what}) = {values[i]:g} is missing "
+                            f"or outside [{lo:g}, {hi:g}]")
+
+
+def _check_spacing(times, lines, path):
+    n = len(times)
+    if n < 2:
+        raise SettingsError(f"weather file {path}: {n} data rows, need at least 2")
+    dt = (times[-1] - times[0]) / (n - 1)
+    if not dt > 0:
+        raise SettingsError(f"weather file {path}: times do not increase (first {times[0]:g} s, last {times[-1]:g} s)")
+    off = np.abs(times - (times[0] + np.arange(n) * dt))
+    bad = np.flatnonzero(off > 0.01 * dt)
+    if bad.size:
+        i = bad[0]
+        raise SettingsError(f"weather file {path} line {lines[i]}: time {times[i]:.10g} s breaks the regular step "
+                            f"of {dt:g} s")
+
+
+def read_epw(path) -> Weather:
+    """Read an hourly EnergyPlus EPW file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The ``.epw`` file.
+
+    Returns
+    -------
+    Weather
+        8760 rows for a typical year; location from the LOCATION line.
+
+    Raises
+    ------
+    SettingsError
+        Naming the file, line and field of anything malformed or missing.
+    """
+    path = os.fspath(path)
+    times, T, ghi, dni, dhi, lines = [], [], [], [], [], []
+    location = None
+    with open(path, encoding="latin-1") as f:
+        for line_no, line in enumerate(f, start=1):
+            line = line.rstrip("\r\n")
+            if line_no <= 8:
+                if line_no == 1:
+                    if not line.startswith("LOCATION,"):
+                        raise SettingsError(f"weather file {path} line 1: an EPW file starts with LOCATION, got "
+                                            f"{line[:40]!r}")
+                    location = _check_location(line.split(","), path, 1)
+                continue
+            if not line:
+                continue
+            fields = line.split(",")
+            if len(fields) < 16:
+                raise SettingsError(f"weather file {path} line {line_no}: {len(fields)} fields, an EPW data row has "
+                                    f"at least 16")
+            try:
+                month, day, hour, minute = (int(float(fields[i])) for i in (1, 2, 3, 4))
+                values = [float(fields[i]) for i in (6, 13, 14, 15)]
+            except ValueError:
+                raise SettingsError(f"weather file {path} line {line_no}: date, dry bulb (field 7) or radiation "
+                                    f"(fields 14-16) not a number") from None
+            if not (1 <= month <= 12 and 1 <= day <= 31 and 1 <= hour <= 24 and 0 <= minute <= 60):
+                raise SettingsError(f"weather file {path} line {line_no}: date {month}/{day} hour {hour} minute "
+                                    f"{minute} is not valid")
+            if month == 2 and day == 29:
+                raise SettingsError(f"weather file {path} line {line_no}: February 29 found; a typical year has "
+                                    f"365 days (drop the leap day)")
+            doy = _DAYS_BEFORE_MONTH[month - 1] + day
+            times.append((doy - 1) * SECONDS_PER_DAY + (hour - 1) * 3600.0
+                         + (3600.0 if minute in (0, 60) else minute * 60.0))
+            T.append(values[0]); ghi.append(values[1]); dni.append(values[2]); dhi.append(values[3])
+            lines.append(line_no)
+    if location is None:
+        raise SettingsError(f"weather file {path}: no LOCATION line")
+    arrays = [np.array(a, dtype=float) for a in (times, T, ghi, dni, dhi)]
+    _check_range(arrays[1], lines, -70, 70, "dry bulb temperature", 7, path)
+    _check_range(arrays[2], lines, 0, 1500, "global horizontal radiation", 14, path)
+    _check_range(arrays[3], lines, 0, 1500, "direct normal radiation", 15, path)
+    _check_range(arrays[4], lines, 0, 1000, "diffuse horizontal radiation", 16, path)
+    _check_spacing(arrays[0], lines, path)
+    w = Weather(*arrays, *location)
+    if w.step != 3600.0:
+        raise SettingsError(f"weather file {path}: EPW rows {w.step:g} s apart; only hourly EPW files are supported")
+    return w
+
+
+def read_mos(path) -> Weather:
+    """Read a Modelica Buildings / IDEAS TMY3 ``.mos`` weather table.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The ``.mos`` file (``#1``, ``double tab1(rows,cols)``, ``#LOCATION,...`` header).
+
+    Returns
+    -------
+    Weather
+
+    Raises
+    ------
+    SettingsError
+        Naming the file, line and field of anything malformed or missing.
+    """
+    path = os.fspath(path)
+    rows = cols = None
+    location = None
+    data, lines = [], []
+    with open(path, encoding="latin-1") as f:
+        for line_no, line in enumerate(f, start=1):
+            text = line.strip()
+            if not text:
+                continue
+            if text.startswith("#"):
+                if text.startswith("#LOCATION,"):
+                    location = _check_location(text[1:].split(","), path, line_no)
+                continue
+            if rows is None:
+                try:
+                    inside = text[text.index("(") + 1:text.index(")")]
+                    rows, cols = (int(v) for v in inside.split(","))
+                    if not text.startswith("double") or rows < 2 or cols < 11:
+                        raise ValueError
+                except ValueError:
+                    raise SettingsError(f"weather file {path} line {line_no}: expected a table declaration like "
+                                        f"\"double tab1(8760,30)\" with at least 11 columns, got {text[:40]!r}") from None
+                continue
+            parts = text.replace(",", " ").split()
+            if len(parts) < 11:
+                raise SettingsError(f"weather file {path} line {line_no}: {len(parts)} fields, a TMY3 row needs at "
+                                    f"least 11 (declared {cols})")
+            try:
+                data.append([float(parts[c - 1]) for c in (_MOS_TIME, _MOS_T, _MOS_GHI, _MOS_DNI, _MOS_DHI)])
+            except ValueError:
+                raise SettingsError(f"weather file {path} line {line_no}: a field is not a number") from None
+            lines.append(line_no)
+    if rows is None:
+        raise SettingsError(f"weather file {path}: no table declaration (\"double tab1(rows,cols)\")")
+    if len(data) != rows:
+        raise SettingsError(f"weather file {path}: {len(data)} data rows, the declaration says {rows}")
+    if location is None:
+        raise SettingsError(f"weather file {path}: no \"#LOCATION,...\" header line (latitude, longitude, time zone)")
+    a = np.array(data, dtype=float)
+    _check_range(a[:, 1], lines, -70, 70, "dry bulb temperature", _MOS_T, path)
+    for col, c, what in ((2, _MOS_GHI, "global horizontal radiation"), (3, _MOS_DNI, "direct normal radiation"),
+                         (4, _MOS_DHI, "diffuse horizontal radiation")):
+        _check_range(a[:, col], lines, 0, 1500, what, c, path)
+    _check_spacing(a[:, 0], lines, path)
+    return Weather(a[:, 0].copy(), a[:, 1].copy(), a[:, 2].copy(), a[:, 3].copy(), a[:, 4].copy(), *location)
+
+
+def read(path) -> Weather:
+    """Read ``path`` as EPW (``.epw``) or TMY3 (``.mos``), by its extension."""
+    suffix = Path(path).suffix.lower()
+    if suffix == ".epw":
+        return read_epw(path)
+    if suffix == ".mos":
+        return read_mos(path)
+    raise SettingsError(f"weather file {os.fspath(path)}: unknown extension {suffix!r} (expected .epw or .mos)")
+
+
+def synthetic(start_day: int = 1, days: int = 365, seed: int = 0, latitude: float = 50.8, longitude: float = 4.36,
+              time_zone: float = 1.0, T_mean: float = 10.5, T_year_amp: float = 7.0, T_day_amp: float = 4.0,
+              cloud_mean: float = 0.68, cloud_persistence: float = 0.9, T_noise: float = 1.5,
+              T_persistence: float = 0.97) -> Weather:
+    """A seeded synthetic hourly weather table: clear sky with pvlib plus clouds and noise.
+
+    Irradiance: pvlib's Ineichen clear-sky GHI (Linke turbidity from pvlib's monthly
+    climatology), scaled by an hourly clear-sky index ``k`` that follows a Gaussian AR(1)
+    (lag-1 correlation ``cloud_persistence``, mean ``cloud_mean``, clipped to 0.05..1), then
+    split into DNI and DHI with the Erbs decomposition (pvlib).  Temperature: a seasonal
+    cosine (coldest January 15) plus a daily cosine (warmest 15:00) whose amplitude grows
+    with sunshine, plus AR(1) noise (stationary standard deviation ``T_noise``).
+
+    Parameters
+    ----------
+    start_day : int
+        Day of the year of the first row (1 = January 1).
+    days : int
+        Number of days (rows = 24*days).  365 gives a full periodic year.
+    seed : int
+        Seed of the cloud and temperature noise; the same seed gives the same table.
+    latitude, longitude, time_zone : float
+        Site (degrees north, east; hours east of UTC).  Defaults: Uccle.
+    T_mean, T_year_amp, T_day_amp : float
+        Yearly mean (degC), seasonal and daily amplitudes (K).
+    cloud_mean, cloud_persistence : float
+        Mean clear-sky index and its hour-to-hour correlation.
+    T_noise, T_persistence : float
+        Temperature noise standard deviation (K) and hour-to-hour correlation.
+
+    Returns
+    -------
+    Weather
+    """
+    import pandas as pd
+    import pvlib
+
+    if not (1 <= int(start_day) <= 365) or int(days) < 1 or int(start_day) - 1 + int(days) > 365:
+        raise SettingsError(f"pyctrl.weather.synthetic: start_day={start_day}, days={days} must lie within one "
+                            f"365-day year")
+    for name, v, lo, hi in (("cloud_mean", cloud_mean, 0.05, 1.0), ("cloud_persistence", cloud_persistence, 0.0, 0.999),
+                            ("T_persistence", T_persistence, 0.0, 0.999), ("T_noise", T_noise, 0.0, 20.0)):
+        if not lo <= v <= hi:
+            raise SettingsError(f"pyctrl.weather.synthetic: {name}={v} must be in [{lo}, {hi}]")
+    n = 24 * int(days)
+    t = (int(start_day) - 1) * SECONDS_PER_DAY + 3600.0 * np.arange(1, n + 1)
+    # Radiation is the mean over the hour ending at t: evaluate at mid-hour.
+    tz = f"Etc/GMT{-int(time_zone):+d}" if float(time_zone).is_integer() else None
+    if tz is None:
+        raise SettingsError(f"pyctrl.weather.synthetic: time_zone must be a whole number of hours, got {time_zone}")
+    stamps = pd.Timestamp("2019-01-01", tz=tz) + pd.to_timedelta(t - 1800.0, unit="s")  # 2019: not a leap year
+    loc = pvlib.location.Location(latitude, longitude, tz=tz)
+    clear = loc.get_clearsky(stamps, model="ineichen")
+    zenith = loc.get_solarposition(stamps)["apparent_zenith"]
+
+    rng = np.random.default_rng(seed)
+    z = np.empty(n)
+    z[0] = rng.standard_normal()
+    innovations = rng.standard_normal(n)
+    for i in range(1, n):
+        z[i] = cloud_persistence * z[i - 1] + math.sqrt(1 - cloud_persistence ** 2) * innovations[i]
+    k = np.clip(cloud_mean + 0.3 * z, 0.05, 1.0)
+    ghi = np.maximum(k * clear["ghi"].to_numpy(), 0.0)
+    split = pvlib.irradiance.erbs(ghi, zenith.to_numpy(), stamps.day_of_year.to_numpy())
+    dni = np.nan_to_num(np.asarray(split["dni"], dtype=float)).clip(0.0, 1500.0)
+    dhi = np.nan_to_num(np.asarray(split["dhi"], dtype=float)).clip(0.0, 1000.0)
+
+    e = np.empty(n)
+    e[0] = T_noise * rng.standard_normal()
+    noise = rng.standard_normal(n)
+    for i in range(1, n):
+        e[i] = T_persistence * e[i - 1] + T_noise * math.sqrt(1 - T_persistence ** 2) * noise[i]
+    daily = T_day_amp * (0.5 + k) / 1.1
+    T = (T_mean - T_year_amp * np.cos(2 * np.pi * (t - 14.5 * SECONDS_PER_DAY) / SECONDS_PER_YEAR)
+         + daily * np.cos(2 * np.pi * (t - 15 * 3600.0) / SECONDS_PER_DAY) + e)
+    return Weather(t, T, ghi, dni, dhi, float(latitude), float(longitude), float(time_zone))
+
+
+def write_mos(path, data: Weather, city: str = "synthetic") -> None:
+    """Write ``data`` as a Modelica Buildings TMY3 ``.mos`` table (30 columns).
+
+    Columns 1 (time), 2 (dry bulb), 9-11 (global, direct normal, diffuse horizontal) carry
+    the data; the others hold fixed placeholder values (humidity, pressure, wind, sky cover)
+    so that the Buildings reader also accepts the file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        File to write.
+    data : Weather
+        The table, e.g. from :func:`synthetic` or :func:`read_epw`.
+    city : str
+        Name in the ``#LOCATION`` line.
+    """
+    n = len(data.time)
+    placeholder = [0.0] * 30
+    placeholder[3:8] = [80.0, 101325.0, 0.0, 0.0, 300.0]           # C4 RH, C5 p, C6-7 extraterrestrial, C8 IR
+    placeholder[11:30] = [0, 0, 0, 0, 0, 3.0, 5, 5, 777.7, 77777, 9, 999999999, 10, 0.1, 0, 88, 0.2, 0, 0]
+    with open(path, "w", encoding="ascii") as f:
+        f.write("#1\n")
+        f.write(f"double tab1({n},30)\n")
+        f.write(f"#LOCATION,{city},,,pyctrl,000000,{data.latitude:.5f},{data.longitude:.5f},{data.time_zone:.1f},0.0\n")
+        f.write("#C1 Time in seconds. Beginning of a year is 0s.\n#C2 Dry bulb temperature in Celsius at indicated time\n"
+                "#C9 Global horizontal radiation in Wh/m2\n#C10 Direct normal radiation in Wh/m2\n"
+                "#C11 Diffuse horizontal radiation in Wh/m2\n#Other columns: fixed placeholder values\n")
+        for i in range(n):
+            row = list(placeholder)
+            row[0], row[1] = float(data.time[i]), float(data.T_dry[i])
+            row[2] = row[1] - 3.0  # C3 dew point: a placeholder a few kelvin below
+            row[8], row[9], row[10] = float(data.ghi[i]), float(data.dni[i]), float(data.dhi[i])
+            f.write("\t".join(repr(float(v)) if j < 11 else f"{v:g}" for j, v in enumerate(row)) + "\n")

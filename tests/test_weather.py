@@ -1,0 +1,162 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Weather: the Python readers (pyctrl.weather) on the real Uccle files, the C reader
+(csrc/models/weather.c) against them through the building model's outputs, the synthetic
+default (seeded), the .mos writer read back by C, and the errors of both readers.
+
+The real files live in <repo>/../shared/data/weather/; tests that need them skip if absent.
+"""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pyctrl
+from pyctrl import weather
+from pyctrl.errors import SettingsError, SimulationError
+
+WEATHER_DIR = Path(__file__).resolve().parents[2] / "shared" / "data" / "weather"
+STEM = "BEL_VLG_Uccle.064470_TMYx.2007-2021"
+EPW = WEATHER_DIR / f"{STEM}.epw"
+MOS = WEATHER_DIR / f"{STEM}.mos"
+needs_files = pytest.mark.skipif(not (EPW.exists() and MOS.exists()),
+                                 reason=f"real weather files not found in {WEATHER_DIR} (a clone without ../shared)")
+
+
+def _through_c(path, start_day=100, days=3, period=900.0):
+    """T_out, GHI, DNI, DHI as the C reader gives them to the building model."""
+    start = (start_day - 1) * 86400.0
+    r = pyctrl.simulate("building", "native:hysteresis", period=period, start_time=start,
+                        stop_time=start + days * 86400.0, params={"weather": str(path)})
+    return r.time, {k: r[c] for k, c in (("T_dry", "T_out"), ("ghi", "GHI"), ("dni", "DNI"), ("dhi", "DHI"))}
+
+
+@needs_files
+def test_uccle_files_have_sane_yearly_values():
+    for w in (weather.read_epw(EPW), weather.read_mos(MOS)):
+        assert len(w.time) == 8760 and w.step == 3600.0
+        assert w.latitude == pytest.approx(50.797, abs=1e-3) and w.longitude == pytest.approx(4.358, abs=1e-3)
+        assert w.time_zone == 1.0
+        assert 9.5 < w.T_dry.mean() < 12.0          # Uccle: about 10-11 degC
+        assert 950 < w.ghi.sum() / 1000 < 1200      # kWh/m2 per year (hourly means in W/m2)
+        assert w.T_dry.min() < -3 and w.T_dry.max() > 28
+        # Night has no sun; and GHI is about DNI*cos(z) + DHI, so DHI <= GHI where it is not noise.
+        assert np.all(w.ghi[w.dhi > 0] + 1 >= w.dhi[w.dhi > 0])
+
+
+@needs_files
+def test_epw_and_mos_give_the_same_weather_at_interior_instants():
+    e, m = weather.read_epw(EPW), weather.read_mos(MOS)
+    # The .mos drops EPW's hour 8760 and repeats hour 1 at t=0, so compare away from New Year.
+    t = np.arange(2 * 3600.0, 8758 * 3600.0, 977.0)
+    a, b = e.at(t), m.at(t)
+    for k in a:
+        np.testing.assert_allclose(a[k], b[k], atol=1e-9, err_msg=k)
+
+
+@needs_files
+@pytest.mark.parametrize("path", [EPW, MOS], ids=["epw", "mos"])
+def test_c_and_python_readers_agree(path):
+    t, c = _through_c(path)
+    p = weather.read(path).at(t)
+    for k in c:
+        np.testing.assert_allclose(c[k], p[k], atol=1e-9, rtol=0, err_msg=k)
+    assert c["ghi"].max() > 100  # a spring day with sun: the comparison is not all zeros
+
+
+@needs_files
+def test_year_wraps_in_c_and_python():
+    # From December 31 into January 1: both interpolate from the last row to the first.
+    start = 364 * 86400.0 + 20 * 3600.0
+    r = pyctrl.simulate("building", "native:hysteresis", period=600.0, start_time=start,
+                        stop_time=start + 8 * 3600.0, params={"weather": str(EPW)})
+    p = weather.read_epw(EPW).at(r.time)
+    np.testing.assert_allclose(r["T_out"], p["T_dry"], atol=1e-9)
+    assert r.time[-1] > 365 * 86400.0
+
+
+def test_c_south_facade_irradiance_matches_pvlib_isotropic(tmp_path):
+    pvlib = pytest.importorskip("pvlib")
+    import pandas as pd
+    w = weather.synthetic(start_day=60, days=5, seed=3)
+    path = tmp_path / "w.mos"
+    weather.write_mos(path, w)
+    start = 59 * 86400.0
+    r = pyctrl.simulate("building", "native:hysteresis", period=300.0, start_time=start,
+                        stop_time=start + 5 * 86400.0 - 3600.0, params={"weather": str(path)})
+    at = w.at(r.time)
+    stamps = pd.Timestamp("2019-01-01", tz="Etc/GMT-1") + pd.to_timedelta(r.time, unit="s")
+    sun = pvlib.location.Location(w.latitude, w.longitude, tz="Etc/GMT-1").get_solarposition(stamps)
+    poa = pvlib.irradiance.get_total_irradiance(90, 180, sun["apparent_zenith"], sun["azimuth"], at["dni"],
+                                                at["ghi"], at["dhi"], albedo=0.2, model="isotropic")
+    ref = np.nan_to_num(poa["poa_global"].to_numpy())
+    # Daily totals on the south facade within 3 % (Spencer's sun position against pvlib's).
+    total_c, total_ref = np.trapezoid(r["I_south"], r.time), np.trapezoid(ref, r.time)
+    assert total_ref > 1e6
+    assert total_c == pytest.approx(total_ref, rel=0.03)
+    assert np.corrcoef(r["I_south"], ref)[0, 1] > 0.99
+
+
+def test_synthetic_is_reproducible_per_seed_and_differs_across_seeds():
+    a, b, c = weather.synthetic(1, 14, seed=7), weather.synthetic(1, 14, seed=7), weather.synthetic(1, 14, seed=8)
+    for k in ("T_dry", "ghi", "dni", "dhi"):
+        np.testing.assert_array_equal(getattr(a, k), getattr(b, k))
+    assert np.abs(a.T_dry - c.T_dry).max() > 0.5
+    assert np.abs(a.ghi - c.ghi).max() > 20
+
+
+def test_synthetic_year_is_plausible_for_uccle():
+    w = weather.synthetic(seed=0)
+    assert len(w.time) == 8760 and w.time[0] == 3600.0
+    assert 9.0 < w.T_dry.mean() < 12.0
+    assert 800 < w.ghi.sum() / 1000 < 1250
+    winter, summer = w.T_dry[: 31 * 24].mean(), w.T_dry[181 * 24: 212 * 24].mean()
+    assert winter < 6 < 15 < summer
+    night = w.ghi[(np.arange(8760) % 24) < 4]  # hours ending 01:00-04:00
+    assert np.all(night == 0)
+    assert np.all(w.dhi <= w.ghi + 1e-9)
+
+
+def test_write_mos_round_trip_and_c_reads_it(tmp_path):
+    w = weather.synthetic(start_day=20, days=4, seed=1)
+    path = tmp_path / "syn.mos"
+    weather.write_mos(path, w)
+    back = weather.read_mos(path)
+    for k in ("time", "T_dry", "ghi", "dni", "dhi"):
+        np.testing.assert_array_equal(getattr(back, k), getattr(w, k))
+    t, c = _through_c(path, start_day=20, days=3, period=1800.0)
+    p = w.at(t)
+    for k in c:
+        np.testing.assert_allclose(c[k], p[k], atol=1e-9, err_msg=k)
+
+
+def test_default_weather_without_file_runs_and_is_winter_in_january():
+    r = pyctrl.simulate("building", "native:hysteresis", period=900.0, stop_time=2 * 86400.0)
+    assert -5 < r["T_out"].mean() < 8
+    assert r["GHI"].max() > 100 and r["GHI"].min() == 0.0
+
+
+def test_readers_name_file_line_and_field(tmp_path):
+    text = MOS.read_text() if MOS.exists() else None
+    bad = tmp_path / "bad.mos"
+    lines = ["#1", "double tab1(3,30)", "#LOCATION,X,,,s,0,50.0,4.0,1.0,0",
+             "\t".join(["0"] + ["1"] * 29), "\t".join(["3600", "1", "1", "1", "1", "1", "1", "1", "abc"] + ["1"] * 21),
+             "\t".join(["7200"] + ["1"] * 29)]
+    bad.write_text("\n".join(lines) + "\n")
+    with pytest.raises(SettingsError, match=r"bad\.mos line 5"):
+        weather.read_mos(bad)
+    with pytest.raises(SimulationError, match=r"bad\.mos line 5: field 9"):
+        pyctrl.simulate("building", "native:hysteresis", period=900, stop_time=900, params={"weather": str(bad)})
+    missing = tmp_path / "nope.epw"
+    with pytest.raises(SimulationError, match=r"nope\.epw: cannot open"):
+        pyctrl.simulate("building", "native:hysteresis", period=900, stop_time=900, params={"weather": str(missing)})
+    hot = tmp_path / "hot.epw"
+    if text is not None:
+        src = EPW.read_text(encoding="latin-1").splitlines()
+        fields = src[20].split(",")
+        fields[6] = "99.9"  # EPW's "missing" dry bulb
+        src[20] = ",".join(fields)
+        hot.write_text("\n".join(src) + "\n", encoding="latin-1")
+        with pytest.raises(SettingsError, match=r"hot\.epw line 21: field 7 \(dry bulb temperature\)"):
+            weather.read_epw(hot)
+        with pytest.raises(SimulationError, match=r"hot\.epw line 21: field 7 \(dry bulb temperature\)"):
+            pyctrl.simulate("building", "native:hysteresis", period=900, stop_time=900, params={"weather": str(hot)})
