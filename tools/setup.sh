@@ -14,6 +14,7 @@ say() { printf '\033[1m[pyctrl]\033[0m %s\n' "$*" >&2; }
 need_pkgs=()
 command -v cmake >/dev/null || need_pkgs+=(cmake)
 command -v cc >/dev/null || need_pkgs+=(build-essential)
+command -v valgrind >/dev/null || need_pkgs+=(valgrind)   # tools/valgrind.sh (the tests)
 [ -f /usr/include/cvode/cvode.h ] || need_pkgs+=(libsundials-dev)
 command -v "$PYTHON" >/dev/null || need_pkgs+=(python3)
 if command -v "$PYTHON" >/dev/null; then

@@ -2,7 +2,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # valgrind memcheck on libpyctrl in a C host:
 #   1. pyctrl-sim: the room model, Python hysteresis, one day at 900 s;
-#   2. bench_soak cycles 200: 200 create/exchange/free cycles of a handle.
+#   2. bench_soak cycles 200: 200 create/exchange/free cycles of a handle;
+#   3. tests/c/test_faulty: every faulty controller, and threads, if built.
 # Python runs with PYTHONMALLOC=malloc so that memcheck sees every object.
 # Python's own start-up/import allocations and its known memcheck noise are
 # suppressed by tools/valgrind-python.supp.  Fails if a "definitely lost"
@@ -107,6 +108,21 @@ if [ "$rc" -ne 0 ] || ! grep -q '"failed": 0' "$WORK/soak.json"; then
   status=1
 fi
 check "$WORK/soak.log" "bench_soak cycles 200" || status=1
+
+FAULTY=$BUILD/tests/c/test_faulty
+if [ -x "$FAULTY" ]; then
+  # The error paths (exceptions in __init__/exchange/close, GIL held) are
+  # where a missed Py_DECREF or free would hide.
+  say "test_faulty (faulty controllers, threads)"
+  rc=0
+  "${VG[@]}" --log-file="$WORK/faulty.log" "$FAULTY" >"$WORK/faulty.out" 2>&1 || rc=$?
+  if [ "$rc" -ne 0 ]; then
+    echo "valgrind.sh: test_faulty failed under valgrind ($rc):" >&2
+    grep -A3 "CHECK" "$WORK/faulty.out" | head -40 >&2
+    status=1
+  fi
+  check "$WORK/faulty.log" "test_faulty" || status=1
+fi
 
 if [ "$status" -eq 0 ]; then say "no definite leak and no memory error in pyctrl code"; fi
 exit "$status"

@@ -12,7 +12,11 @@ install(TARGETS pyctrl LIBRARY DESTINATION ${PYCTRL_INSTALL_LIBDIR})
 
 # Where Modelica tools look: LibraryDirectory = modelica://PyCtrl/Resources/Library.
 # The dev build keeps the in-tree package usable with loadFile().
+# Not for sanitizer builds: an ASan-built library there would break every
+# normal host that loads the package.
+if(NOT PYCTRL_SANITIZE)
 add_custom_command(TARGET pyctrl POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E make_directory ${PYCTRL_MODELICA_DIR}/Resources/Library/linux64
   COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:pyctrl> ${PYCTRL_MODELICA_DIR}/Resources/Library/linux64/
   COMMAND ${CMAKE_COMMAND} -E copy ${PROJECT_SOURCE_DIR}/csrc/include/pyctrl.h ${PYCTRL_MODELICA_DIR}/Resources/Include/pyctrl.h)
+endif()

@@ -21,6 +21,7 @@ add_library(pyctrl_sim SHARED
   controller.c
   native_hysteresis.c
   native_dhw.c ${PROJECT_SOURCE_DIR}/csrc/models/neighborhood/feeder_api.c
+  spawn_controller.c
   flatjson.c
   writers.c
   $<TARGET_OBJECTS:pyctrl_models>)

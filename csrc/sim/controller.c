@@ -10,6 +10,7 @@
 
 #include "pyctrl.h"
 
+#include <stdio.h>
 #include <string.h>
 
 static void *python_create(const char *target, const char *settings, int nu, int ny)
@@ -41,6 +42,8 @@ static const sim_controller_ops python_ops = {
 
 /* native_dhw.c: the neighbourhood reference (hysteresis on each tank top). */
 extern const sim_controller_ops sim_native_dhw_reference_ops;
+/* spawn_controller.c: "spawn:<target>", a new Python process per call (benchmark method 3). */
+extern const sim_controller_ops sim_spawn_controller_ops;
 
 /* Native controllers by name; a table so that adding one is one line. */
 static const struct {
@@ -54,6 +57,9 @@ static const struct {
 const sim_controller_ops *sim_controller_select(const char *target)
 {
     size_t i;
+    if (strncmp(target, "spawn:", 6) == 0) {
+        return &sim_spawn_controller_ops;
+    }
     if (strncmp(target, "native:", 7) != 0) {
         return &python_ops;
     }
@@ -62,6 +68,14 @@ const sim_controller_ops *sim_controller_select(const char *target)
             return natives[i].ops;
         }
     }
-    sim_set_error("pyctrl-sim: unknown native controller \"%s\" (known: native:hysteresis)", target);
+    {
+        char known[256] = "";
+        size_t used = 0;
+        for (i = 0; i < sizeof natives / sizeof natives[0] && used < sizeof known; i++) {
+            int w = snprintf(known + used, sizeof known - used, "%s%s", i ? ", " : "", natives[i].name);
+            used += w > 0 ? (size_t)w : 0;
+        }
+        sim_set_error("pyctrl-sim: unknown native controller \"%s\" (known: %s)", target, known);
+    }
     return NULL;
 }

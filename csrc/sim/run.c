@@ -295,7 +295,10 @@ static int build_columns(const pyctrl_model *m, column *columns, const char **na
     }
     for (i = 0; i < m->n_outputs; i++) {
         const pyctrl_model_var *v = pyctrl_model_var_at(m, PYCTRL_OUTPUT, i);
-        if (pyctrl_model_var_find(m, PYCTRL_STATE, v->name) != NULL) {
+        /* An output that repeats a state, an input or the time (the
+         * neighbourhood's interface measures all three) is shown once. */
+        if (pyctrl_model_var_find(m, PYCTRL_STATE, v->name) != NULL ||
+            pyctrl_model_var_find(m, PYCTRL_INPUT, v->name) != NULL || strcmp(v->name, "time") == 0) {
             continue;
         }
         columns[n].source = SRC_OUTPUT;

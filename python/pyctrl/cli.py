@@ -38,6 +38,7 @@ COMMANDS = [
     "pyctrl.cli:SIMULATE",
     "pyctrl.neighborhood.cli:COMMAND",
     "pyctrl.fmu.cli:COMMAND",
+    "pyctrl.bench.cli:COMMAND",
 ]
 
 

@@ -47,7 +47,7 @@
 #define PAR(i, name, unit, v, desc) {name, PYCTRL_PARAMETER, i, unit, v, desc},
 #define DST(k, s, name, unit, v, desc) {name "[" #k "]", PYCTRL_STATE, XI((k) - 1, s), unit, v, desc},
 #define LAYER(k, i) \
-    {"T_tank[" #k "," #i "]", PYCTRL_STATE, XI((k) - 1, XD_T_TANK + (i) - 1), "degC", 55.0, "DHW tank layer " #i " (1 = top)"},
+    {"tank[" #k "].T[" #i "]", PYCTRL_STATE, XI((k) - 1, XD_T_TANK + (i) - 1), "degC", 55.0, "DHW tank layer " #i " (1 = top)"},
 #define DOUT(k, o, name, unit, desc) {name "[" #k "]", PYCTRL_OUTPUT, (o) + (k) - 1, unit, 0.0, desc},
 #define GOUT(o, name, unit, desc) {name, PYCTRL_OUTPUT, o, unit, 0.0, desc},
 #define GST(s, name, unit, desc) {name, PYCTRL_STATE, NBH_XG0 + (s), unit, 0.0, desc},
@@ -118,7 +118,7 @@ static const pyctrl_model_var nbh_vars[] = {
     /* per dwelling */
     NBH_DWELLINGS(DWELLING_VARS)
     /* global integrals */
-    GST(XG_E_HP, "E_hp", "kWh", "Heat pump electricity of all dwellings since the start")
+    GST(XG_E_HP, "E_hp_el", "kWh", "Heat pump electricity of all dwellings since the start")
     GST(XG_E_TANK_HEAT, "E_tank_heat", "kWh", "Heat the heat pumps put into the tanks since the start")
     GST(XG_E_FH_HEAT, "E_fh_heat", "kWh", "Heat the heat pumps put into the floor heating since the start")
     GST(XG_E_LOSS, "E_ohmic_loss", "kWh", "Ohmic losses of the feeder since the start")
@@ -135,7 +135,7 @@ static const pyctrl_model_var nbh_vars[] = {
     GOUT(O_OHMIC_LOSS_KWH, "ohmic_loss_kwh", "kWh", "Feeder ohmic losses since the start")
     GOUT(O_IMPORT_KWH, "import_kwh", "kWh", "Energy imported at the feeder head since the start")
     GOUT(O_EXPORT_KWH, "export_kwh", "kWh", "Energy exported at the feeder head since the start")
-    GOUT(O_SELF_CONSUMPTION, "self_consumption", "1", "1 - export/PV produced since the start (0 without PV)")
+    GOUT(O_SELF_CONSUMPTION, "self_consumption_head", "1", "1 - export at the feeder head / PV produced (0 without PV)")
     GOUT(O_DHW_COLD_DRAWS, "dhw_cold_draws", "1", "Draw events delivered below T_mix at some instant")
     GOUT(O_ZONE_DEFICIT_KH, "zone_deficit_kh", "K.h", "Zone temperature deficit below T_set, all dwellings")
     GOUT(O_MAX_VOLTAGE_V, "max_voltage_v", "V", "Highest node voltage of any operating point so far")
@@ -224,6 +224,17 @@ static const feeder_solution *grid_for(const nbh_data *d, const double *p, const
 
 /* ---- setup ---- */
 
+static const char *param_name(int index)
+{
+    size_t i;
+    for (i = 0; i < sizeof nbh_vars / sizeof nbh_vars[0]; i++) {
+        if (nbh_vars[i].causality == PYCTRL_PARAMETER && nbh_vars[i].index == index) {
+            return nbh_vars[i].name;
+        }
+    }
+    return "?";
+}
+
 static int check_params(const double *p, char *err, int err_cap)
 {
     static const int positive[] = {P_C_AIR, P_C_MASS, P_C_SLAB, P_G_AM, P_G_AS, P_V_TANK, P_H_TANK, P_K_WATER,
@@ -231,8 +242,8 @@ static int check_params(const double *p, char *err, int err_cap)
     size_t i;
     for (i = 0; i < sizeof positive / sizeof positive[0]; i++) {
         if (!(p[positive[i]] > 0.0)) {
-            snprintf(err, (size_t)err_cap, "parameter %s must be > 0, got %g",
-                     nbh_vars[positive[i]].name, p[positive[i]]);
+            snprintf(err, (size_t)err_cap, "parameter %s must be > 0, got %g", param_name(positive[i]),
+                     p[positive[i]]);
             return -1;
         }
     }
@@ -272,27 +283,29 @@ static void nbh_teardown(void *data)
 
 static int nbh_setup(const double *p, const char *const *strings, void **data, char *err, int err_cap)
 {
-    nbh_data *d;
+    nbh_data *d = NULL;
     int k;
     *data = NULL;
     if (check_params(p, err, err_cap) != 0) {
-        return -1;
+        goto fail;
     }
     d = calloc(1, sizeof *d);
     if (d == NULL || (d->grid = calloc(1, sizeof *d->grid)) == NULL) {
         snprintf(err, (size_t)err_cap, "out of memory for the neighbourhood's data");
-        nbh_teardown(d);
-        return -1;
+        goto fail;
     }
     if (nbh_scenario_read(strings[0], &d->sc, err, err_cap) != 0) {
-        nbh_teardown(d);
-        return -1;
+        goto fail;
     }
     for (k = 0; k < NBH_N; k++) {
         d->held.pv_on[k] = 1.0;
     }
     *data = d;
     return 0;
+
+fail:
+    nbh_teardown(d);
+    return -1;
 }
 
 /* ---- equations ---- */
@@ -397,7 +410,8 @@ static int nbh_outputs(const void *data, const double *p, double t, const double
         out[O_COP + k] = q > 0.0 ? (dhw ? hp->cop_dhw : hp->cop_fh) : 0.0;
         out[O_Q_HP + k] = q;
         out[O_T_COND + k] = dhw ? hp->t_cond_dhw : hp->t_cond_fh;
-        deficit += xd[XD_DEFICIT];
+        /* an integral of a non-negative rate; BDF may leave it at -1e-22 */
+        deficit += xd[XD_DEFICIT] > 0.0 ? xd[XD_DEFICIT] : 0.0;
         draw += xd[XD_E_DRAW];
         tank_loss += xd[XD_E_TANK_LOSS];
         tank_energy += nbh_tank_energy(p, xd);

@@ -286,6 +286,11 @@ int nbh_scenario_read(const char *dir, nbh_scenario *sc, char *err, int err_cap)
                  HOW_TO_MAKE);
         return -1;
     }
+    if (snprintf(path, sizeof path, "%s/profiles.csv", dir) >= (int)sizeof path) {
+        snprintf(err, (size_t)err_cap, "scenario directory path is too long (%d characters at most)",
+                 (int)sizeof path - 16);
+        goto cleanup;
+    }
     snprintf(path, sizeof path, "%s/scenario.json", dir);
     json = read_text(path, err, err_cap);
     if (json == NULL) {

@@ -32,12 +32,21 @@ max_voltage_v     largest V[k] over all dwellings and rows (min_voltage_v: the s
 inverter_trips    number of disconnections: 1 -> 0 transitions of pv_on[k] between rows,
                   summed over dwellings (with rows every 60 s each 300 s trip is seen).
 wall_s            wall-clock time of the simulation (given by the caller).
+
+The neighbourhood plant reports most of these itself as running totals
+(:data:`PLANT_TOTALS`): energies integrated by the solver, cold draws and trips counted
+and the maximum voltage tracked at every operating point, not only at the rows.  Those
+replace the estimates above when present; the estimates remain for results without them.
 """
 import numpy as np
 
 #: Cumulative plant outputs (J, from the start) preferred over integrating samples.
 CUMULATIVE = {"hp_kwh": "E_hp", "household_kwh": "E_load", "pv_produced_kwh": "E_pv",
               "pv_available_kwh": "E_pv_avail", "ohmic_loss_kwh": "E_loss"}
+#: Metric keys the neighbourhood plant reports itself as running totals (outputs of the
+#: same name); when present they replace the estimates from the sampled rows.
+PLANT_TOTALS = ("hp_kwh", "household_kwh", "consumption_kwh", "pv_produced_kwh", "pv_curtailed_kwh",
+                "ohmic_loss_kwh", "dhw_cold_draws", "zone_deficit_kh", "max_voltage_v", "inverter_trips")
 T_DELIVERY = 45.0
 ZONE_COLUMNS = ("T_zone", "T_air", "T_a")
 
@@ -148,6 +157,20 @@ def compute(result, scenario=None, wall_s=None):
     out["min_voltage_v"] = float(np.min(v))
     on = _block(result, "pv_on", n) > 0.5
     out["inverter_trips"] = int(np.sum(on[:-1] & ~on[1:]))
+    # The plant's own running totals are exact (integrated by CVODE or summed
+    # at every discrete instant, not only at the rows): use them where it
+    # reports them.  Each is a total "since the start", so last - first.
+    for key in PLANT_TOTALS:
+        if key in result:
+            c = np.asarray(result[key], float)
+            if key == "max_voltage_v":
+                out[key] = float(np.max(c))
+            elif key in ("dhw_cold_draws", "inverter_trips"):
+                out[key] = int(round(c[-1] - c[0]))
+            else:
+                out[key] = float(c[-1] - c[0])
+    if "pv_curtailed_kwh" in result and "pv_produced_kwh" in result:
+        out["pv_available_kwh"] = out["pv_produced_kwh"] + out["pv_curtailed_kwh"]
     out["wall_s"] = None if wall_s is None else float(wall_s)
     out["n_dwellings"] = n
     out["simulated_s"] = float(t[-1] - t[0]) if len(t) else 0.0

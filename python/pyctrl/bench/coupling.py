@@ -1,0 +1,246 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""``pyctrl bench coupling``: simulation time against communication step, per coupling method.
+
+The analogue of the paper's Figures 3 and 4 (and Figure 1) for the "building"
+and "hydronic" models: every method of :mod:`pyctrl.bench.methods` simulates
+``days`` days at each communication step, ``repeat`` times, with the methods
+interleaved inside each repetition (and their order rotated from one
+repetition to the next) so that machine noise hits them alike.
+
+Writes into the output folder:
+
+- ``coupling.csv``: model, method, step_s, wall_s (median over the runs), runs, states,
+  extrapolated, measured_horizon_s, calls;
+- ``coupling.json``: the configuration, every run's time, and the agreement of every
+  method with the native run (largest zone temperature difference, command mismatches);
+- ``coupling_<model>.png``: time against step, log-log, one line per method;
+- ``figure1.png``: zone temperatures and heat input over the horizon at 900 s, both models;
+- ``trajectories/<model>_<method>_<step>.csv``: time, T1..T3, y1..y3 of the last
+  repetition (what the agreement was computed from);
+- ``weather_synthetic.mos`` when no weather file is given: pvlib's clear sky with seeded
+  clouds (:func:`pyctrl.weather.synthetic`), written once so every method reads the same file.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Dict, List, Optional, Sequence
+
+from . import DEFAULT_METHODS, DEFAULT_MODELS, DEFAULT_STEPS
+from . import methods as M
+#: The step of the paper's Figure 1.
+FIGURE1_STEP = 900.0
+
+CSV_COLUMNS = ("model", "method", "step_s", "wall_s", "runs", "states", "extrapolated", "measured_horizon_s",
+               "calls")
+
+
+@dataclass
+class Config:
+    """What ``pyctrl bench coupling`` runs (validated by :func:`check_config`)."""
+
+    output: Path
+    days: float = 7.0
+    steps: Sequence[float] = DEFAULT_STEPS
+    models: Sequence[str] = DEFAULT_MODELS
+    methods: Sequence[str] = DEFAULT_METHODS
+    repeat: int = 3
+    weather: Optional[str] = None
+    max_calls: int = 2000
+    rtol: float = 1e-6
+    quiet: bool = False
+
+
+def check_config(cfg: Config) -> None:
+    """Raise :class:`~pyctrl.bench.methods.BenchError` naming the first bad setting."""
+    if not cfg.days > 0:
+        raise M.BenchError(f"pyctrl bench coupling: --days must be > 0, got {cfg.days}")
+    if not cfg.steps or any(not s > 0 for s in cfg.steps):
+        raise M.BenchError(f"pyctrl bench coupling: --steps must be positive seconds, got {list(cfg.steps)}")
+    horizon = cfg.days * 86400.0
+    for s in cfg.steps:
+        if abs(horizon / s - round(horizon / s)) > 1e-9:
+            raise M.BenchError(f"pyctrl bench coupling: the horizon ({horizon:g} s) is not a whole number of "
+                               f"steps of {s:g} s")
+    unknown = [m for m in cfg.methods if m not in M.METHODS]
+    if unknown or not cfg.methods:
+        raise M.BenchError(f"pyctrl bench coupling: unknown method(s) {', '.join(unknown) or '(none given)'}; "
+                           f"known: {', '.join(M.METHODS)}")
+    if cfg.repeat < 1:
+        raise M.BenchError(f"pyctrl bench coupling: --repeat must be >= 1, got {cfg.repeat}")
+    if cfg.max_calls < 2:
+        raise M.BenchError(f"pyctrl bench coupling: --max-calls must be >= 2, got {cfg.max_calls}")
+    if cfg.weather is not None and not Path(cfg.weather).is_file():
+        raise M.BenchError(f"pyctrl bench coupling: weather file {cfg.weather} does not exist")
+
+
+def _log(cfg, text):
+    if not cfg.quiet:
+        print(text, file=sys.stderr, flush=True)
+
+
+def _weather(cfg: Config) -> str:
+    if cfg.weather is not None:
+        return str(Path(cfg.weather).resolve())
+    from .. import weather
+
+    path = cfg.output / "weather_synthetic.mos"
+    weather.write_mos(path, weather.synthetic(), city="synthetic-Uccle")
+    return str(path.resolve())
+
+
+def _states(model: str) -> int:
+    import pyctrl
+
+    return sum(1 for v in pyctrl.describe(model)["variables"] if v["causality"] == "state")
+
+
+def _export_fmus(cfg: Config, folder: Path) -> Dict[str, tuple]:
+    import fmpy
+
+    from ..fmu import export_fmu
+
+    fmus = {}
+    folder.mkdir(parents=True, exist_ok=True)
+    for model in cfg.models:
+        path = folder / f"{model}.fmu"
+        _log(cfg, f"exporting {model} as {path} ...")
+        export_fmu(model, path, stop_time=cfg.days * 86400.0, step_size=FIGURE1_STEP, tolerance=cfg.rtol)
+        unzipped = folder / model
+        fmus[model] = (path, Path(fmpy.extract(str(path), unzipdir=str(unzipped))))
+    return fmus
+
+
+def _write_trajectory(path: Path, traj: M.Trajectory) -> None:
+    with open(path, "w", newline="", encoding="ascii") as f:
+        w = csv.writer(f)
+        w.writerow(["time"] + [f"T{z}" for z in M.ZONES] + [f"y{z}" for z in M.ZONES])
+        for k in range(len(traj.time)):
+            w.writerow([repr(float(traj.time[k]))] + [repr(float(v)) for v in traj.T[k]]
+                       + [repr(float(v)) for v in traj.y[k]])
+
+
+def read_trajectory(path) -> M.Trajectory:
+    """A ``trajectories/*.csv`` file written by :func:`run` as a :class:`~pyctrl.bench.methods.Trajectory`."""
+    import numpy as np
+
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    return M.Trajectory(np.atleast_1d(data["time"]),
+                        np.column_stack([np.atleast_1d(data[f"T{z}"]) for z in M.ZONES]),
+                        np.column_stack([np.atleast_1d(data[f"y{z}"]) for z in M.ZONES]))
+
+
+def run(cfg: Config) -> dict:
+    """Run the benchmark and write every output file; returns the JSON report as a dict."""
+    check_config(cfg)
+    cfg.output.mkdir(parents=True, exist_ok=True)
+    runs_dir = cfg.output / "runs"
+    traj_dir = cfg.output / "trajectories"
+    runs_dir.mkdir(exist_ok=True)
+    traj_dir.mkdir(exist_ok=True)
+    weather = _weather(cfg)
+    horizon = cfg.days * 86400.0
+    fmus = _export_fmus(cfg, cfg.output / "fmu") if "fmu" in cfg.methods else {}
+    states = {m: _states(m) for m in cfg.models}
+
+    times: Dict[tuple, List[M.Run]] = {}
+    last: Dict[tuple, M.Run] = {}
+    started = time.perf_counter()
+    order = list(cfg.methods)
+    for rep in range(cfg.repeat):
+        # Rotate so that no method always runs first (cold caches) or last.
+        rot = order[rep % len(order):] + order[:rep % len(order)]
+        for model in cfg.models:
+            for step in cfg.steps:
+                fmu, fmu_dir = fmus.get(model, (None, None))
+                case = M.Case(model, float(step), horizon, weather, runs_dir, rtol=cfg.rtol,
+                              max_calls=cfg.max_calls, fmu=fmu, fmu_dir=fmu_dir)
+                for name in rot:
+                    keep = rep == cfg.repeat - 1
+                    r = M.METHODS[name].run(case, keep=keep)
+                    times.setdefault((model, name, float(step)), []).append(r)
+                    if keep:
+                        last[(model, name, float(step))] = r
+                    _log(cfg, f"[{rep + 1}/{cfg.repeat}] {model:9s} {name:17s} step {step:6g} s: "
+                              f"{r.wall_s:9.3f} s" + (f" (extrapolated from {r.measured_wall_s:.3f} s over "
+                                                      f"{r.measured_horizon_s:g} s)" if r.extrapolated else ""))
+
+    rows = []
+    for (model, name, step), rs in times.items():
+        rows.append({
+            "model": model, "method": name, "step_s": step,
+            "wall_s": statistics.median(r.wall_s for r in rs), "runs": len(rs), "states": states[model],
+            "extrapolated": any(r.extrapolated for r in rs),
+            "measured_horizon_s": min(r.measured_horizon_s for r in rs), "calls": rs[0].calls,
+        })
+    rows.sort(key=lambda r: (cfg.models.index(r["model"]), r["step_s"], cfg.methods.index(r["method"])))
+    with open(cfg.output / "coupling.csv", "w", newline="", encoding="ascii") as f:
+        w = csv.DictWriter(f, fieldnames=CSV_COLUMNS)
+        w.writeheader()
+        for r in rows:
+            w.writerow({**r, "wall_s": f"{r['wall_s']:.6g}", "extrapolated": str(r["extrapolated"]).lower()})
+
+    # Agreement with the native run, from the last repetition's trajectories.
+    agreement = []
+    trajs = {}
+    for key, r in last.items():
+        traj = M.trajectory(r)
+        if traj is not None:
+            trajs[key] = traj
+            model, name, step = key
+            _write_trajectory(traj_dir / f"{model}_{name}_{step:g}.csv", traj)
+    for (model, name, step), traj in trajs.items():
+        ref = trajs.get((model, "native", step))
+        if ref is not None and name != "native":
+            agreement.append({"model": model, "method": name, "step_s": step, **M.compare(ref, traj)})
+
+    report = {
+        "config": {"days": cfg.days, "steps": list(cfg.steps), "models": list(cfg.models),
+                   "methods": list(cfg.methods), "repeat": cfg.repeat, "weather": weather,
+                   "max_calls": cfg.max_calls, "rtol": cfg.rtol},
+        "machine": {"platform": platform.platform(), "python": sys.version.split()[0],
+                    "cpus": os.cpu_count(), "loadavg_at_end": list(os.getloadavg())},
+        "total_wall_s": time.perf_counter() - started,
+        "results": rows,
+        "runs": [{"model": m, "method": n, "step_s": s, "wall_s": [r.wall_s for r in rs],
+                  "measured_wall_s": [r.measured_wall_s for r in rs],
+                  "measured_horizon_s": rs[0].measured_horizon_s, "full_horizon_s": rs[0].full_horizon_s,
+                  "calls": rs[0].calls, "extrapolated": rs[0].extrapolated}
+                 for (m, n, s), rs in times.items()],
+        "agreement_with_native": agreement,
+        "labels": {n: M.METHODS[n].label for n in cfg.methods},
+    }
+    with open(cfg.output / "coupling.json", "w", encoding="utf-8") as f:
+        json.dump(report, f, indent=2)
+
+    from . import plots
+
+    plots.coupling_plots(report, cfg.output)
+    plots.figure1(_figure1_data(cfg, last, weather), cfg.output / "figure1.png", cfg.days)
+    return report
+
+
+def _figure1_data(cfg: Config, last: Dict[tuple, M.Run], weather: str) -> Dict[str, dict]:
+    """Per model, time, zone temperatures and total heat input at 900 s (pyctrl's run, else a native one)."""
+    out = {}
+    for model in cfg.models:
+        path = None
+        for name in ("pyctrl", "native", "spawn"):
+            r = last.get((model, name, FIGURE1_STEP))
+            if r is not None and r.result_file is not None and not r.extrapolated:
+                path = r.result_file
+                break
+        if path is None:
+            # Not among the timed runs: one untimed native run for the figure.
+            case = M.Case(model, FIGURE1_STEP, cfg.days * 86400.0, weather, cfg.output / "runs", rtol=cfg.rtol)
+            path = M.run_native(case).result_file
+        names = ["time", "T_out"] + [f"T{z}" for z in M.ZONES] + [f"Q{z}" for z in M.ZONES]
+        out[model] = M.read_mat(path, names)
+    return out
