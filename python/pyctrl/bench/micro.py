@@ -11,6 +11,9 @@ Hysteresis, 3 commands out):
 ``pyctrl (ctypes loop)``
     the same call from a Python loop through ctypes: adds ctypes' own call overhead, shown
     only to make that overhead visible.
+``Hysteresis.exchange alone``
+    the controller called from a Python loop: its own work (numpy on 3 inputs), which every
+    mechanism pays; what pyctrl adds is the difference to ``pyctrl (C loop)``.
 ``FMU step (fmpy)``
     one ``setReal`` + ``doStep`` + ``getReal`` of FMU2Slave on the "room" model's FMU
     (2 states, 60 s step, so CVODE's integration of a tiny model is in it) plus the
@@ -102,6 +105,24 @@ def ctypes_loop(calls: int, repeat: int) -> list:
             out.append((time.perf_counter() - t0) / calls * 1e9)
     finally:
         lib.pyctrl_free(c)
+    return out
+
+
+def controller_alone(calls: int, repeat: int) -> list:
+    """ns per Hysteresis.exchange() called from Python: the controller's own work, no coupling."""
+    import numpy as np
+
+    from ..controllers import Hysteresis
+
+    lo, hi = np.full(3, 19.5), np.full(3, 21.5)
+    out = []
+    for _ in range(repeat):
+        ctrl = Hysteresis(**SETTINGS)
+        exchange = ctrl.exchange
+        t0 = time.perf_counter()
+        for k in range(calls):
+            exchange(k * 60.0, hi if k & 1 else lo)
+        out.append((time.perf_counter() - t0) / calls * 1e9)
     return out
 
 
@@ -253,6 +274,7 @@ def run(calls=100000, slow_calls=30, pingpong_calls=2000, repeat=3, workdir=None
         ns = {}
         ns["pyctrl (C loop)"] = c_loop(work, calls, repeat)
         ns["pyctrl (ctypes loop)"] = ctypes_loop(calls, repeat)
+        ns["Hysteresis.exchange alone (Python)"] = controller_alone(calls, repeat)
         f = fmu_steps(work, calls, repeat)
         ns["FMU step (fmpy)"] = f["full"]
         ns["FMU set+get only (fmpy)"] = f["set_get"]
@@ -261,6 +283,7 @@ def run(calls=100000, slow_calls=30, pingpong_calls=2000, repeat=3, workdir=None
         ns["new interpreter per call (onecall)"] = p["onecall"]
         ns["bare interpreter (python -c pass)"] = p["bare"]
     counts = {"pyctrl (C loop)": calls, "pyctrl (ctypes loop)": calls, "FMU step (fmpy)": calls,
+              "Hysteresis.exchange alone (Python)": calls,
               "FMU set+get only (fmpy)": calls, "file ping-pong": pingpong_calls,
               "new interpreter per call (onecall)": slow_calls, "bare interpreter (python -c pass)": slow_calls}
     report = {

@@ -81,11 +81,56 @@ def _run_run(args):
     return 0
 
 
+def _sweep_configure(p):
+    p.add_argument("--periods", default="winter,summer", metavar="LIST",
+                   help="comma-separated periods (default winter,summer)")
+    p.add_argument("--strategies", default=None, metavar="LIST",
+                   help="comma-separated families (reference, clock_dhw, vgrid_var, mpc12, mpc24) and user "
+                        "controllers as package.module:Class (default: all the paper's strategies)")
+    p.add_argument("--settings", "-s", type=_json_object, default=None, metavar="JSON",
+                   help="settings for the user controllers given in --strategies")
+    p.add_argument("--seed", type=int, default=0, help="scenario seed (default 0)")
+    p.add_argument("--weather", metavar="FILE", default=None, help="EPW or .mos file (default synthetic)")
+    p.add_argument("--dask", metavar="ADDRESS", default=None,
+                   help="run on this Dask distributed scheduler (e.g. tcp://127.0.0.1:8786) "
+                        "instead of a local process pool")
+    p.add_argument("--workers", type=int, default=None, help="local worker processes (default: every core)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--output", "-o", required=True, metavar="DIR",
+                   help="folder of the runs, summary.csv, summary.md and the loss-benefit plots")
+
+
+def _sweep_run(args):
+    from ..errors import PyctrlError
+    from . import sweep
+
+    try:
+        cases = sweep.select_cases(args.strategies, args.settings)
+        periods = [p.strip() for p in args.periods.split(",") if p.strip()]
+        t0 = __import__("time").perf_counter()
+        rows = sweep.execute(cases, periods, args.output, seed=args.seed, dask=args.dask, workers=args.workers,
+                             progress=not args.no_progress, weather=args.weather)
+        wall = __import__("time").perf_counter() - t0
+    except (PyctrlError, ValueError, FileNotFoundError) as e:
+        print(f"pyctrl neighborhood sweep: {e}", file=sys.stderr)
+        return 2
+    sweep.write_summary(rows, args.output)
+    plots = sweep.plot(rows, args.output)
+    failed = [r for r in rows if r["status"] != "ok"]
+    print(f"{len(rows)} runs ({len(failed)} failed) in {wall:.1f} s; summary: {args.output}/summary.md; "
+          f"plots: {', '.join(str(p) for p in plots)}")
+    for r in failed:
+        print(f"  FAILED {r['period']} {r['label']}: {r['status']}", file=sys.stderr)
+    return 1 if failed else 0
+
+
 _SUB = {
     "scenario": ("write the profiles of a period (weather, PV, occupants) into a scenario folder",
                  _scenario_configure, _scenario_run),
     "run": ("simulate the neighbourhood under a strategy and write metrics and time series",
             _run_configure, _run_run),
+    "sweep": ("run every strategy in both periods and place them in the loss-benefit space",
+              _sweep_configure, _sweep_run),
 }
 
 

@@ -104,7 +104,7 @@ def run_dir(out, period, case):
     return Path(out) / period / case.slug
 
 
-def run_one(case, period, out, seed, scenario_dir):
+def run_one(case, period, out, seed, scenario_dir, weather=None):
     """Run one case (in a worker process).  Returns its summary row; never raises."""
     from . import run as nbh_run
     directory = run_dir(out, period, case)
@@ -113,7 +113,7 @@ def run_one(case, period, out, seed, scenario_dir):
     t0 = time.perf_counter()
     try:
         metrics = nbh_run.run_case(case.target, case.settings, period, directory, seed=seed,
-                                   scenario_dir=scenario_dir)
+                                   scenario_dir=scenario_dir, weather=weather)
         row.update({k: metrics.get(k) for k in METRIC_KEYS})
         row["status"] = "ok"
     except BaseException as e:  # a failed run must not take the others down
@@ -145,7 +145,7 @@ def completed_row(case, period, out):
 
 # --------------------------------------------------------------------------- the sweep
 
-def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True):
+def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True, weather=None):
     """Run every (case, period) not yet done in ``out``; return all summary rows.
 
     dask : address of a Dask scheduler ("tcp://127.0.0.1:8786"), a distributed.Client,
@@ -155,7 +155,7 @@ def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     # Scenarios first, once per period, so that workers only read them.
-    scenarios = {p: nbh_run.ensure_scenario(p, seed, out / "scenarios") for p in periods}
+    scenarios = {p: nbh_run.ensure_scenario(p, seed, out / "scenarios", weather) for p in periods}
     rows, todo = [], []
     for period in periods:
         for case in cases:
@@ -164,7 +164,7 @@ def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True)
     bar = _Progress(len(todo), len(rows), enabled=progress)
     try:
         if todo:
-            rows += list(_dispatch(todo, out, seed, scenarios, dask, workers, bar))
+            rows += list(_dispatch(todo, out, seed, scenarios, dask, workers, bar, weather))
     finally:
         bar.close()
     order = {(c.label, p): i for i, (p, c) in enumerate((p, c) for p in periods for c in cases)}
@@ -173,8 +173,8 @@ def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True)
     return rows
 
 
-def _dispatch(todo, out, seed, scenarios, dask, workers, bar):
-    args = [(case, period, str(out), seed, str(scenarios[period])) for case, period in todo]
+def _dispatch(todo, out, seed, scenarios, dask, workers, bar, weather):
+    args = [(case, period, str(out), seed, str(scenarios[period]), weather) for case, period in todo]
     if dask is not None:
         from distributed import Client, as_completed
         client = dask if isinstance(dask, Client) else Client(dask)
