@@ -56,10 +56,18 @@ class MarketMPC(DHWController):
         (8) and of each tank's bidding curve (T_m).
     T_max : float, default 60.0
         degC, upper comfort bound, 60 + k with k in {0, 2, 4, 6, 8} in the paper (T_M).
-    W : float, default 1000.0
+    W : float, default 3e5
         W, the weight of the consumption in the objective (9); the plan
-        charges the tanks only where the predicted PV surplus exceeds about
-        W / 2.  The paper gives no value.
+        charges the tanks beyond what comfort needs only where the predicted
+        PV surplus exceeds about W / 2, and otherwise puts the charging that
+        comfort needs where the surplus is largest.  The paper gives no
+        value.  3e5 was chosen from a scan of MPC24 (k = 0) on the seed-0
+        synthetic scenario: in winter over W in {0, 1e3, 5e3, 2e4, 1e5, 3e5,
+        1e6}, in summer over {1e3, 1e5, 3e5}.  Up to 2e4 the term is
+        negligible against (u + P_occ - P_PV)^2 and the MPC charges whenever
+        it may (more use than loss avoided); of the values run in both
+        periods only 3e5 lands above the status-quo line in both; in winter
+        1e6 lets 17 kWh of curtailment come back (see README).
     period : float, default 900.0
         s, the MPC step; a multiple of the scenario's 60 s step.
     a, c : float, default computed (see pyctrl.mpc.model)
@@ -78,7 +86,7 @@ class MarketMPC(DHWController):
     SETTINGS = ("scenario", "N", "T_min", "T_max", "W", "period", "a", "c", "p_nom", "n_dwellings",
                 "log_market", "osqp")
 
-    def __init__(self, scenario=None, N=96, T_min=52.0, T_max=60.0, W=1000.0, period=900.0,
+    def __init__(self, scenario=None, N=96, T_min=52.0, T_max=60.0, W=3e5, period=900.0,
                  a=DEFAULT_A, c=DEFAULT_C, p_nom=1200.0, n_dwellings=None, log_market=False,
                  osqp=None, **unknown):
         reject_unknown("MarketMPC", unknown, self.SETTINGS)

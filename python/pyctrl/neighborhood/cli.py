@@ -124,11 +124,30 @@ def _sweep_run(args):
     return 1 if failed else 0
 
 
+def _plot_configure(p):
+    p.add_argument("run_dir", metavar="RUN_DIR", help="a folder written by pyctrl neighborhood run")
+    p.add_argument("--day", type=int, default=None,
+                   help="which simulated day, 0 = the first (default: the day of the highest voltage)")
+    p.add_argument("--output", "-o", required=True, metavar="FILE.png", help="the picture to write")
+
+
+def _plot_run(args):
+    from .plots import plot_day
+
+    try:
+        print(plot_day(args.run_dir, args.output, day=args.day))
+    except (OSError, ValueError, KeyError) as e:
+        print(f"pyctrl neighborhood plot-day: {e}", file=sys.stderr)
+        return 1
+    return 0
+
+
 _SUB = {
     "scenario": ("write the profiles of a period (weather, PV, occupants) into a scenario folder",
                  _scenario_configure, _scenario_run),
     "run": ("simulate the neighbourhood under a strategy and write metrics and time series",
             _run_configure, _run_run),
+    "plot-day": ("draw a day of voltages, PV and tank temperatures of a run", _plot_configure, _plot_run),
     "sweep": ("run every strategy in both periods and place them in the loss-benefit space",
               _sweep_configure, _sweep_run),
 }

@@ -230,6 +230,9 @@ MEDIUM = EventKind("medium", (((0, 24), 1.0), ((6.5, 9), 2.0), ((12, 14), 2.0), 
 SHOWER = EventKind("shower", (((0, 24), 0.3), ((6, 9.5), 3.0), ((19, 23), 1.5)), ((5, 8.0),))
 BATH = EventKind("bath", (((0, 24), 0.2), ((18, 22), 3.0)), ((10, 14.0),))
 
+#: Highest hot-water flow a dwelling draws at once (l/min at 45 degC): a shower and a tap.
+DHW_MAX_LPM = 14.0
+
 #: Mean tap events per person and day.
 DHW_PER_DAY = ((SHORT, 5.0), (MEDIUM, 3.0), (SHOWER, 0.7), (BATH, 0.1))
 
@@ -452,7 +455,10 @@ class Occupants:
         ns = self.n_asleep[:, slot]
         return {
             "P_load": load,
-            "dhw": self.dhw.render(self.n, m0, m1),
+            # Overlapping taps of several persons add up, but a dwelling's hot-water
+            # installation delivers at most DHW_MAX_LPM at once (two baths together
+            # would otherwise draw 28 l/min and empty a 0.3 m3 tank in minutes).
+            "dhw": np.minimum(self.dhw.render(self.n, m0, m1), DHW_MAX_LPM),
             "T_set": np.where(na > 0, T_SET_PRESENT, T_SET_ABSENT),
             "Q_int": 80.0 * na + 60.0 * ns + 0.8 * load,
             "n_active": na,

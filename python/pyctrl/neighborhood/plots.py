@@ -1,0 +1,85 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""A day of the neighbourhood, as a picture: feeder voltages, PV and tank temperatures.
+
+``pyctrl neighborhood plot-day RUN_DIR [--day N] --output FILE.png`` draws it from a run
+directory written by ``pyctrl neighborhood run`` (its timeseries.npz and scenario).
+"""
+from pathlib import Path
+
+import numpy as np
+
+V_TRIP = 253.0
+
+
+def _block(result, name):
+    k = 1
+    cols = []
+    while f"{name}[{k}]" in result:
+        cols.append(result[f"{name}[{k}]"])
+        k += 1
+    return np.column_stack(cols)
+
+
+def plot_day(run_dir, output, day=None, title=None):
+    """Draw day ``day`` (0 = the first simulated day; None = the day of the highest voltage)
+    of the run in ``run_dir`` to ``output``."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .run import load_timeseries
+    from .scenario import read_scenario
+    import json
+
+    run_dir = Path(run_dir)
+    r = load_timeseries(run_dir)
+    record = json.loads((run_dir / "run.json").read_text())
+    scenario = read_scenario(record["scenario"])
+    t = r["time"]
+    if day is None:  # the day the feeder's voltage peaks: where curtailment happens
+        vmax = _block(r, "V").max(axis=1)
+        day = int((t[int(np.argmax(vmax))] - t[0]) // 86400.0)
+    t0 = t[0] + 86400.0 * day
+    sel = (t >= t0) & (t <= t0 + 86400.0)
+    if not sel.any():
+        raise ValueError(f"day {day} is outside the run ({(t[-1] - t[0]) / 86400:.1f} days)")
+    hours = (t[sel] - t0) / 3600.0
+    V = _block(r, "V")[sel]
+    P_pv = _block(r, "P_pv")[sel].sum(axis=1) / 1e3
+    st = scenario["time"]
+    idx = np.clip(np.searchsorted(st, t[sel] + 1e-6, side="right") - 1, 0, len(st) - 1)
+    P_avail = scenario.block("P_pv_avail")[idx].sum(axis=1) / 1e3
+    P_use = (_block(r, "P_hp")[sel].sum(axis=1) + _block(r, "P_load")[sel].sum(axis=1)) / 1e3
+    T_top = _block(r, "T_top")[sel]
+    on = _block(r, "pv_on")[sel]
+
+    fig, ax = plt.subplots(3, 1, sharex=True, figsize=(9, 8))
+    ax[0].fill_between(hours, V.min(axis=1), V.max(axis=1), color="tab:blue", alpha=0.25,
+                       label="all 33 connections (min-max)")
+    ax[0].plot(hours, V[:, -1], color="tab:blue", lw=1, label="dwelling 33 (node 34)")
+    far = V.max(axis=0).argmax()
+    ax[0].plot(hours, V[:, far], color="tab:purple", lw=1, label=f"dwelling {far + 1} (highest)")
+    ax[0].axhline(V_TRIP, color="tab:red", ls="--", lw=1, label="253 V: inverters trip")
+    ax[0].set_ylabel("voltage (V)")
+    ax[0].legend(fontsize=7, loc="lower left", ncol=2)
+    ax[1].plot(hours, P_avail, color="tab:orange", lw=1, ls="--", label="PV available")
+    ax[1].plot(hours, P_pv, color="tab:orange", lw=1.5, label="PV injected")
+    ax[1].plot(hours, P_use, color="tab:gray", lw=1, label="heat pumps + households")
+    ax2 = ax[1].twinx()
+    ax2.step(hours, (on < 0.5).sum(axis=1), where="post", color="tab:red", lw=0.8, alpha=0.7)
+    ax2.set_ylabel("inverters tripped", color="tab:red")
+    ax2.set_ylim(0, max(1, int((on < 0.5).sum(axis=1).max())) * 1.1)
+    ax[1].set_ylabel("power, all dwellings (kW)")
+    ax[1].legend(fontsize=7, loc="upper left")
+    ax[2].plot(hours, T_top, color="tab:green", lw=0.5, alpha=0.5)
+    ax[2].plot(hours, T_top.mean(axis=1), color="black", lw=1.5, label="mean of the 33 tanks")
+    ax[2].axhspan(53, 55, color="0.85", label="reference band 53-55 degC")
+    ax[2].set_ylabel("tank top temperature (degC)")
+    ax[2].set_xlabel("hour of the day")
+    ax[2].legend(fontsize=7, loc="lower left")
+    ax[2].set_xlim(0, 24)
+    fig.suptitle(title or f"{record['strategy']}, {record['period']}, day {day + 1}")
+    fig.tight_layout()
+    fig.savefig(output, dpi=100)
+    plt.close(fig)
+    return Path(output)
