@@ -1,22 +1,35 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
-# The main job: install and build pyctrl, then simulate one week of the
-# HysteresisRoom with the Python hysteresis controller through libpyctrl
-# (and with the C one, for comparison), and show the result.
-# Output: out/hysteresis_room_python.csv, out/hysteresis_room_native.csv,
-#         out/hysteresis_room.mat, out/hysteresis_room.png
+# The main job: install and build pyctrl, then run the paper's case study —
+# every DHW control strategy (reference, Clock_DHW, VGrid_var, MPC12, MPC24)
+# on the 33-dwelling neighbourhood in the winter and summer periods — and
+# place them in the loss-benefit space.  About 2 minutes on 2 cores.
+#
+#   bash tools/quickstart.sh [OUTPUT_DIR]          (default out/)
+#   PYCTRL_WEATHER=/path/uccle.mos bash tools/quickstart.sh   (real weather; default: synthetic)
+#
+# Output: OUT/case_study/summary.md, summary.csv, loss_benefit_winter.png,
+# loss_benefit_summer.png, neighbourhood_day.png, one folder per run; and the
+# HysteresisRoom week of the core demo in OUT/hysteresis_room*.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 out=${1:-$PYCTRL_ROOT/out}
 mkdir -p "$out"
-common=(room --period 900 --stop-time 604800)
-say "simulating one week, Python controller pyctrl.controllers:Hysteresis"
-pyctrl-sim "${common[@]}" --controller pyctrl.controllers:Hysteresis \
-  --settings '{"low": 20, "high": 21}' --output "$out/hysteresis_room_python.csv"
-pyctrl-sim "${common[@]}" --controller pyctrl.controllers:Hysteresis \
-  --settings '{"low": 20, "high": 21}' --output "$out/hysteresis_room.mat"
-say "simulating one week, C controller native:hysteresis"
-pyctrl-sim "${common[@]}" --controller native:hysteresis \
-  --settings '{"low": 20, "high": 21}' --output "$out/hysteresis_room_native.csv"
+
+say "core demo: one week of PyCtrl.Examples.HysteresisRoom, Python and C hysteresis"
+common=(room --period 900 --stop-time 604800 --settings '{"low": 20, "high": 21}')
+pyctrl-sim "${common[@]}" --controller pyctrl.controllers:Hysteresis --output "$out/hysteresis_room_python.csv"
+pyctrl-sim "${common[@]}" --controller pyctrl.controllers:Hysteresis --output "$out/hysteresis_room.mat"
+pyctrl-sim "${common[@]}" --controller native:hysteresis --output "$out/hysteresis_room_native.csv"
 "$VENV/bin/python" "$PYCTRL_ROOT/tools/show_result.py" "$out/hysteresis_room_python.csv" \
   "$out/hysteresis_room_native.csv" --plot "$out/hysteresis_room.png"
+
+weather=()
+if [ -n "${PYCTRL_WEATHER:-}" ]; then weather=(--weather "$PYCTRL_WEATHER"); fi
+say "case study: the full sweep, both periods (${PYCTRL_WEATHER:-synthetic weather})"
+pyctrl neighborhood sweep --output "$out/case_study" "${weather[@]}"
+pyctrl neighborhood plot-day "$out/case_study/winter/Reference" --output "$out/case_study/neighbourhood_day.png"
+echo
+cat "$out/case_study/summary.md"
+echo
+say "results in $out/case_study (summary.md, loss_benefit_winter.png, loss_benefit_summer.png)"

@@ -545,7 +545,11 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
                 s.cu[i] = s.out[m->measurements[i]];
             }
             if (ops->exchange(ctrl, t_k, s.cu, m->n_measurements, s.cy, m->n_commands) != 0) {
-                sim_set_error("pyctrl-sim: controller %s failed at t=%.17g: %s", controller, t_k, ops->last_error());
+                /* A native controller's message lives in the buffer that
+                 * sim_set_error writes: copy it out first. */
+                char why[12288];
+                snprintf(why, sizeof why, "%s", ops->last_error());
+                sim_set_error("pyctrl-sim: controller %s failed at t=%.17g: %s", controller, t_k, why);
                 goto cleanup;
             }
             r->exchanges++;
