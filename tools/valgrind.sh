@@ -115,7 +115,7 @@ if [ -x "$FAULTY" ]; then
   # where a missed Py_DECREF or free would hide.
   say "test_faulty (faulty controllers, threads)"
   rc=0
-  "${VG[@]}" --log-file="$WORK/faulty.log" "$FAULTY" >"$WORK/faulty.out" 2>&1 || rc=$?
+  PYCTRL_TEST_NO_TIMING=1 "${VG[@]}" --log-file="$WORK/faulty.log" "$FAULTY" >"$WORK/faulty.out" 2>&1 || rc=$?
   if [ "$rc" -ne 0 ]; then
     echo "valgrind.sh: test_faulty failed under valgrind ($rc):" >&2
     grep -A3 "CHECK" "$WORK/faulty.out" | head -40 >&2

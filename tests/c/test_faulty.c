@@ -17,6 +17,7 @@
 
 #include <pthread.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
@@ -201,6 +202,10 @@ static void run_gil(int hard)
     pthread_join(th_w, NULL);
     CHECK(h.rc == 0 && h.held >= 0.2, "holder: rc %d, held %g s", h.rc, h.held);
     CHECK(w.ok && w.calls > 10, "the waiting handle proceeded correctly: %d calls, ok %d", w.calls, w.ok);
+    /* Latencies mean nothing where threads do not run freely (valgrind runs
+     * them one at a time): tools/valgrind.sh sets PYCTRL_TEST_NO_TIMING. */
+    if (getenv("PYCTRL_TEST_NO_TIMING"))
+        goto cleanup;
     if (hard)
         CHECK(w.max_latency >= 0.5 * h.held, "hard hold: the other handle waited (%.3f s of a %.3f s hold)",
               w.max_latency, h.held);
