@@ -7,6 +7,9 @@
  *   if u[i] < low: on[i] = true; elif u[i] > high: on[i] = false
  *   y[i] = 1.0 if on[i] else 0.0
  *
+ * The law and its settings are shared with native:dhw_reference
+ * (native_dhw.c) through sim_hysteresis_*.
+ *
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include "sim_internal.h"
@@ -16,27 +19,21 @@
 
 #define WHO "native:hysteresis"
 
-typedef struct hysteresis {
+struct sim_hysteresis {
     double low;
     double high;
     int n;
     unsigned char on[]; /* one state per element */
-} hysteresis;
+};
 
-static void *hysteresis_create(const char *target, const char *settings, int nu, int ny)
+sim_hysteresis *sim_hysteresis_new(const char *who, const char *settings, double low, double high, int n)
 {
     sim_json_member members[8];
-    double low = 20.0, high = 21.0;
     int initial = 0;
     int count, i;
-    hysteresis *h;
+    sim_hysteresis *h;
 
-    (void)target;
-    if (nu != ny) {
-        sim_set_error(WHO ": works element-wise and needs as many outputs as inputs, got nu=%d ny=%d", nu, ny);
-        return NULL;
-    }
-    count = sim_json_parse_flat(WHO, settings, members, (int)(sizeof members / sizeof members[0]));
+    count = sim_json_parse_flat(who, settings, members, (int)(sizeof members / sizeof members[0]));
     if (count < 0) {
         return NULL;
     }
@@ -44,48 +41,42 @@ static void *hysteresis_create(const char *target, const char *settings, int nu,
         const sim_json_member *m = &members[i];
         if (strcmp(m->key, "low") == 0 || strcmp(m->key, "high") == 0) {
             if (m->is_bool) {
-                sim_set_error(WHO ": settings key \"%s\": expected a number, got a boolean", m->key);
+                sim_set_error("%s: settings key \"%s\": expected a number, got a boolean", who, m->key);
                 return NULL;
             }
             *(m->key[0] == 'l' ? &low : &high) = m->value;
         } else if (strcmp(m->key, "initial") == 0) {
             if (!m->is_bool) {
-                sim_set_error(WHO ": settings key \"initial\": expected true or false, got %g", m->value);
+                sim_set_error("%s: settings key \"initial\": expected true or false, got %g", who, m->value);
                 return NULL;
             }
             initial = m->value != 0.0;
         } else {
-            sim_set_error(WHO ": unknown settings key \"%s\" (known: low, high, initial)", m->key);
+            sim_set_error("%s: unknown settings key \"%s\" (known: low, high, initial)", who, m->key);
             return NULL;
         }
     }
-    /* Same rule as the Python Hysteresis: an empty or inverted band is a
+    /* Same rule as the Python controllers: an empty or inverted band is a
      * settings mistake, not a controller. */
     if (!(low < high)) {
-        sim_set_error(WHO ": settings: low must be < high, got low=%.17g and high=%.17g", low, high);
+        sim_set_error("%s: settings: low must be < high, got low=%.17g and high=%.17g", who, low, high);
         return NULL;
     }
-    h = malloc(sizeof *h + (size_t)nu);
+    h = malloc(sizeof *h + (size_t)n);
     if (h == NULL) {
-        sim_set_error(WHO ": out of memory for %d elements", nu);
+        sim_set_error("%s: out of memory for %d elements", who, n);
         return NULL;
     }
     h->low = low;
     h->high = high;
-    h->n = nu;
-    memset(h->on, initial ? 1 : 0, (size_t)nu);
+    h->n = n;
+    memset(h->on, initial ? 1 : 0, (size_t)n);
     return h;
 }
 
-static int hysteresis_exchange(void *p, double t, const double *u, int nu, double *y, int ny)
+void sim_hysteresis_step(sim_hysteresis *h, const double *u, double *y)
 {
-    hysteresis *h = p;
     int i;
-    (void)t;
-    if (nu != h->n || ny != h->n) {
-        sim_set_error(WHO ": exchange with nu=%d ny=%d, created with %d", nu, ny, h->n);
-        return -1;
-    }
     for (i = 0; i < h->n; i++) {
         if (u[i] < h->low) {
             h->on[i] = 1;
@@ -94,6 +85,32 @@ static int hysteresis_exchange(void *p, double t, const double *u, int nu, doubl
         }
         y[i] = h->on[i] ? 1.0 : 0.0;
     }
+}
+
+int sim_hysteresis_size(const sim_hysteresis *h)
+{
+    return h->n;
+}
+
+static void *hysteresis_create(const char *target, const char *settings, int nu, int ny)
+{
+    (void)target;
+    if (nu != ny) {
+        sim_set_error(WHO ": works element-wise and needs as many outputs as inputs, got nu=%d ny=%d", nu, ny);
+        return NULL;
+    }
+    return sim_hysteresis_new(WHO, settings, 20.0, 21.0, nu);
+}
+
+static int hysteresis_exchange(void *p, double t, const double *u, int nu, double *y, int ny)
+{
+    sim_hysteresis *h = p;
+    (void)t;
+    if (nu != h->n || ny != h->n) {
+        sim_set_error(WHO ": exchange with nu=%d ny=%d, created with %d", nu, ny, h->n);
+        return -1;
+    }
+    sim_hysteresis_step(h, u, y);
     return 0;
 }
 

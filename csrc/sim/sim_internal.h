@@ -40,6 +40,15 @@ const sim_controller_ops *sim_controller_select(const char *target);
 
 extern const sim_controller_ops sim_native_hysteresis_ops;
 
+/* native_hysteresis.c: the hysteresis law shared by the native controllers
+ * (native:hysteresis on every input, native:dhw_reference on the tank tops):
+ * settings low/high/initial parsed from flat JSON with the given defaults,
+ * n independent elements.  NULL with sim_set_error on bad settings. */
+typedef struct sim_hysteresis sim_hysteresis;
+sim_hysteresis *sim_hysteresis_new(const char *who, const char *settings, double low, double high, int n);
+void sim_hysteresis_step(sim_hysteresis *h, const double *u, double *y);
+int sim_hysteresis_size(const sim_hysteresis *h);
+
 /* ---- flatjson.c: a JSON object whose values are numbers or booleans ---- */
 
 typedef struct sim_json_member {
