@@ -16,7 +16,7 @@ import types
 
 import numpy as np
 
-from . import _paths
+from ._clib import load_sim
 from .errors import SimulationError
 
 # Kept identical to csrc/include/pyctrl_sim.h; ABI mode trusts these
@@ -40,27 +40,9 @@ void pyctrl_sim_request_stop(void);
 #: pyctrl_sim_run's status for a run stopped by pyctrl_sim_request_stop().
 _ESTOPPED = 3
 
-_lock = threading.Lock()
-_ffi = None
-_lib = None
-
-
 def _load():
     """Load libpyctrl_sim once per process; later calls reuse it."""
-    global _ffi, _lib
-    with _lock:
-        if _lib is None:
-            import cffi
-
-            path = _paths.libpyctrl_sim_path()
-            ffi = cffi.FFI()
-            ffi.cdef(_CDEF)
-            try:
-                lib = ffi.dlopen(str(path))
-            except OSError as e:
-                raise OSError(f"pyctrl.simulate: cannot load {path}: {e}") from e
-            _ffi, _lib = ffi, lib
-    return _ffi, _lib
+    return load_sim(_CDEF, "pyctrl.simulate")
 
 
 class Result:

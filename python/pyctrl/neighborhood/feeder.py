@@ -16,12 +16,11 @@ voltages::
     v = feeder_voltages(p)        # p: 34 net injections in W, export positive
 """
 import math
-import threading
 from dataclasses import dataclass
 
 import numpy as np
 
-from .. import _paths
+from .._clib import load_sim
 
 #: Nodes of the feeder; index i of every array is node i + 1.
 N_NODES = 34
@@ -36,26 +35,8 @@ int pyctrl_feeder_solve(const double *p_injection_w, int n_nodes, double v_sourc
 const char *pyctrl_sim_last_error(void);
 """
 
-_lock = threading.Lock()
-_ffi = None
-_lib = None
-
-
 def _load():
-    global _ffi, _lib
-    with _lock:
-        if _lib is None:
-            import cffi
-
-            path = _paths.libpyctrl_sim_path()
-            ffi = cffi.FFI()
-            ffi.cdef(_CDEF)
-            try:
-                lib = ffi.dlopen(str(path))
-            except OSError as e:
-                raise OSError(f"pyctrl.neighborhood.feeder: cannot load {path}: {e}") from e
-            _ffi, _lib = ffi, lib
-    return _ffi, _lib
+    return load_sim(_CDEF, "pyctrl.neighborhood.feeder")
 
 
 @dataclass(frozen=True)
