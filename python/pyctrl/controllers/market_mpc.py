@@ -61,13 +61,13 @@ class MarketMPC(DHWController):
         charges the tanks beyond what comfort needs only where the predicted
         PV surplus exceeds about W / 2, and otherwise puts the charging that
         comfort needs where the surplus is largest.  The paper gives no
-        value.  3e5 was chosen from a scan of MPC24 (k = 0) on the seed-0
-        synthetic scenario: in winter over W in {0, 1e3, 5e3, 2e4, 1e5, 3e5,
-        1e6}, in summer over {1e3, 1e5, 3e5}.  Up to 2e4 the term is
+        value.  3e5 was chosen from a scan of MPC24 at k = 0 and k = 8
+        over W in {1e3, 3e4, 1e5, 3e5, 1e6}, both periods, seed-0 synthetic
+        scenario (bench/mpc_weight_scan.py).  Up to 3e4 the term is
         negligible against (u + P_occ - P_PV)^2 and the MPC charges whenever
-        it may (more use than loss avoided); of the values run in both
-        periods only 3e5 lands above the status-quo line in both; in winter
-        1e6 lets 17 kWh of curtailment come back (see README).
+        it may (more use than loss avoided); 3e5 is the only value above the
+        status-quo line in both periods; 1e6 lets curtailment come back
+        (see README).
     period : float, default 900.0
         s, the MPC step; a multiple of the scenario's 60 s step.
     a, c : float, default computed (see pyctrl.mpc.model)
