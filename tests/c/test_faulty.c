@@ -23,21 +23,8 @@
 
 int pyctrl_debug_live_handles(void);
 
-static int failures = 0;
-static int checks = 0;
-
-#define CHECK(cond, ...)                                                                                     \
-    do {                                                                                                     \
-        checks++;                                                                                            \
-        if (!(cond)) {                                                                                       \
-            failures++;                                                                                      \
-            fprintf(stderr, "%s:%d: CHECK(%s) failed: ", __FILE__, __LINE__, #cond);                        \
-            fprintf(stderr, __VA_ARGS__);                                                                    \
-            fprintf(stderr, "\n  last error: %.2000s\n", pyctrl_last_error());                               \
-        }                                                                                                    \
-    } while (0)
-
-#define HAS(text) (strstr(pyctrl_last_error(), (text)) != NULL)
+#define CHECK_LAST_ERROR() pyctrl_last_error()
+#include "check.h"
 
 static double now(void)
 {

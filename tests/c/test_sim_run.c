@@ -18,21 +18,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-static int failures = 0;
-static int checks = 0;
-
-#define CHECK(cond, ...)                                                                                     \
-    do {                                                                                                     \
-        checks++;                                                                                            \
-        if (!(cond)) {                                                                                       \
-            failures++;                                                                                      \
-            fprintf(stderr, "%s:%d: CHECK(%s) failed: ", __FILE__, __LINE__, #cond);                        \
-            fprintf(stderr, __VA_ARGS__);                                                                    \
-            fprintf(stderr, "\n  last error: %s\n", pyctrl_sim_last_error());                                \
-        }                                                                                                    \
-    } while (0)
-
-#define HAS(text) (strstr(pyctrl_sim_last_error(), (text)) != NULL)
+#define CHECK_LAST_ERROR() pyctrl_sim_last_error()
+#include "check.h"
 
 #define WEEK 604800.0
 #define PI 3.14159265358979323846
