@@ -11,6 +11,7 @@ import threading
 import pytest
 
 from pyctrl import _paths
+from pyctrl_fixtures.abi import load_libpyctrl
 
 try:
     LIB = _paths.libpyctrl_path()
@@ -20,16 +21,7 @@ except FileNotFoundError as e:  # pragma: no cover - only without a build
 
 @pytest.fixture(scope="module")
 def lib():
-    dll = ctypes.CDLL(str(LIB))
-    dll.pyctrl_new.restype = ctypes.c_void_p
-    dll.pyctrl_new.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_int]
-    dll.pyctrl_exchange.restype = ctypes.c_int
-    dll.pyctrl_exchange.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.POINTER(ctypes.c_double),
-                                    ctypes.c_int, ctypes.POINTER(ctypes.c_double), ctypes.c_int]
-    dll.pyctrl_last_error.restype = ctypes.c_char_p
-    dll.pyctrl_free.argtypes = [ctypes.c_void_p]
-    dll.pyctrl_debug_interpreter_starts.restype = ctypes.c_int
-    return dll
+    return load_libpyctrl(LIB)
 
 
 def test_ctypes_host_interpreter_is_used(lib):

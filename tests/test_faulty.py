@@ -37,14 +37,8 @@ HOST = textwrap.dedent(r'''
     import ctypes, json, sys
     lib_path, target, settings, n_calls = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
     sys.path[:0] = sys.argv[5:]
-    lib = ctypes.CDLL(lib_path)
-    lib.pyctrl_new.restype = ctypes.c_void_p
-    lib.pyctrl_new.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_int]
-    lib.pyctrl_exchange.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.POINTER(ctypes.c_double),
-                                    ctypes.c_int, ctypes.POINTER(ctypes.c_double), ctypes.c_int]
-    lib.pyctrl_last_error.restype = ctypes.c_char_p
-    lib.pyctrl_free.argtypes = [ctypes.c_void_p]
-    lib.pyctrl_debug_live_handles.restype = ctypes.c_int
+    from pyctrl_fixtures.abi import load_libpyctrl
+    lib = load_libpyctrl(lib_path)
     err = lambda: lib.pyctrl_last_error().decode("utf-8", "replace")
     u, y = (ctypes.c_double * 1)(19.0), (ctypes.c_double * 1)(-7.0)
     good_u, good_y = (ctypes.c_double * 2)(1.0, 2.0), (ctypes.c_double * 3)()

@@ -14,6 +14,7 @@ from pyctrl.controllers.reference import Reference
 from pyctrl.controllers.vgrid import VGridVar
 from pyctrl.errors import SettingsError
 from pyctrl.mpc import write_scenario
+from pyctrl_fixtures.abi import load_libpyctrl
 from pyctrl.neighborhood import interface
 from pyctrl.neighborhood.interface import pack_measurements
 from pyctrl.targets import BUILTINS, load
@@ -93,15 +94,7 @@ def lib():
         path = _paths.libpyctrl_path()
     except FileNotFoundError as e:
         pytest.skip(f"libpyctrl not built: {e}")
-    dll = ctypes.CDLL(str(path))
-    dll.pyctrl_new.restype = ctypes.c_void_p
-    dll.pyctrl_new.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_int]
-    dll.pyctrl_exchange.restype = ctypes.c_int
-    dll.pyctrl_exchange.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.POINTER(ctypes.c_double),
-                                    ctypes.c_int, ctypes.POINTER(ctypes.c_double), ctypes.c_int]
-    dll.pyctrl_last_error.restype = ctypes.c_char_p
-    dll.pyctrl_free.argtypes = [ctypes.c_void_p]
-    return dll
+    return load_libpyctrl(path)
 
 
 @pytest.fixture(scope="module")

@@ -118,21 +118,22 @@ def _param(text):
         raise argparse.ArgumentTypeError(f"value of {name.strip()!r} is not a number: {value!r}") from None
 
 
-def _json_object(text):
+def json_object(text):
+    """argparse type for --settings: a JSON object, returned as a dict (every subcommand uses it)."""
     try:
         value = json.loads(text)
     except json.JSONDecodeError as e:
         raise argparse.ArgumentTypeError(f"not valid JSON ({e.msg} at column {e.colno}): {text!r}") from None
     if not isinstance(value, dict):
         raise argparse.ArgumentTypeError(f"must be a JSON object like '{{\"low\": 20}}', got {text!r}")
-    return text
+    return value
 
 
 def _simulate_configure(parser):
     parser.add_argument("model", metavar="MODEL", help="model name known to pyctrl-sim, e.g. room (the HysteresisRoom)")
     parser.add_argument("--controller", "-c", required=True, metavar="TARGET",
                         help="'native:<name>', 'package.module:Name' or a registered name (e.g. hysteresis)")
-    parser.add_argument("--settings", "-s", type=_json_object, default=None, metavar="JSON",
+    parser.add_argument("--settings", "-s", type=json_object, default=None, metavar="JSON",
                         help="controller settings as a JSON object, e.g. '{\"low\": 20, \"high\": 21}'")
     parser.add_argument("--period", type=float, required=True, metavar="S", help="controller sample period (s)")
     parser.add_argument("--stop-time", type=float, required=True, metavar="S", help="end of the simulation (s)")

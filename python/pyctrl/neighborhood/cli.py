@@ -7,20 +7,7 @@ simulation are imported inside the run functions.
 import json
 import sys
 
-from ..cli import Command
-
-
-def _json_object(text):
-    import argparse
-
-    try:
-        value = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise argparse.ArgumentTypeError(f"not valid JSON ({e.msg} at column {e.colno}): {text!r}") from None
-    if not isinstance(value, dict):
-        raise argparse.ArgumentTypeError(f"must be a JSON object like '{{\"delta_T\": 4}}', got {text!r}")
-    return value
-
+from ..cli import Command, json_object
 
 def _period_help():
     return "winter (2011-03-18..20), summer (2011-07-22..24) or START:END as YYYY-MM-DD (END exclusive)"
@@ -54,7 +41,7 @@ def _run_configure(p):
     p.add_argument("--strategy", required=True, metavar="NAME",
                    help="reference (native C unless --python), another registered controller "
                         "(clock_dhw, vgrid_var, market_mpc, ...) or package.module:Class")
-    p.add_argument("--settings", "-s", type=_json_object, default=None, metavar="JSON",
+    p.add_argument("--settings", "-s", type=json_object, default=None, metavar="JSON",
                    help="controller settings as a JSON object")
     p.add_argument("--period", required=True, metavar="PERIOD", help=_period_help())
     p.add_argument("--seed", type=int, default=0, help="scenario seed (default 0)")
@@ -87,7 +74,7 @@ def _sweep_configure(p):
     p.add_argument("--strategies", default=None, metavar="LIST",
                    help="comma-separated families (reference, clock_dhw, vgrid_var, mpc12, mpc24) and user "
                         "controllers as package.module:Class (default: all the paper's strategies)")
-    p.add_argument("--settings", "-s", type=_json_object, default=None, metavar="JSON",
+    p.add_argument("--settings", "-s", type=json_object, default=None, metavar="JSON",
                    help="settings for the user controllers given in --strategies")
     p.add_argument("--seed", type=int, default=0, help="scenario seed (default 0)")
     p.add_argument("--weather", metavar="FILE", default=None, help="EPW or .mos file (default synthetic)")
