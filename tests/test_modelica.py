@@ -445,7 +445,10 @@ def test_required_classes_exist():
                 "Examples/HysteresisRoom.mo", "Resources/Scripts/OpenModelica/HysteresisRoom.mos",
                 "Resources/Include/pyctrl_modelica.h"]:
         assert (PACKAGE / rel).is_file(), rel
+    # The block's parameters and connectors come from the interface it extends.
     block = (PACKAGE / "Blocks" / "SampledController.mo").read_text()
+    assert re.search(r"extends PyCtrl\.Interfaces\.PartialSampledController;", block)
+    block += (PACKAGE / "Interfaces" / "PartialSampledController.mo").read_text()
     for decl in [r"parameter String target\b", r"parameter String settings\s*=\s*\"", r"parameter Integer nu\b",
                  r"parameter Integer ny\b", r"parameter Real samplePeriod\(unit=\"s\"",
                  r"parameter Real startTime\(unit=\"s\"\)\s*=\s*0\b", r"\binput Real u\[nu\]",
@@ -642,6 +645,9 @@ def stand_in_run():
     src = (PACKAGE / "Examples" / "HysteresisRoom.mo").read_text().split("\n", 1)[1]
     assert src.count("PyCtrl.Blocks.SampledController con(") == 1
     src = src.replace("PyCtrl.Blocks.SampledController con(", "StandIn con(")
+    # rumoca resolves the constraining class; the stand-in needs none.
+    src = re.sub(r"\) constrainedby PyCtrl\.Interfaces\.PartialSampledController\([^)]*\)", ")", src)
+    src = src.replace("replaceable StandIn", "StandIn")
     model = rumoca.Session().loads("package T\n" + STAND_IN + src + "end T;\n", model="T.HysteresisRoom")
     structure = model.structure()
     result = model.simulate(t=(0, 604800), dt=900, config=rumoca.SimConfig(rtol=1e-10, atol=1e-10))

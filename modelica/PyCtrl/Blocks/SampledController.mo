@@ -6,15 +6,7 @@ block SampledController "Python controller called at fixed sample instants, outp
   // plant at that instant, and its outputs stay constant until the next one.
   parameter String target "Python target, \"package.module:Name\" or a registered name such as \"hysteresis\"";
   parameter String settings = "{}" "Settings as a JSON object, passed to the controller as keyword arguments";
-  parameter Integer nu(min=0) "Number of inputs";
-  parameter Integer ny(min=0) "Number of outputs";
-  parameter Real samplePeriod(unit="s", min=1e-12) "Time between two calls of the controller";
-  parameter Real startTime(unit="s") = 0 "Time of the first call";
-
-  input Real u[nu] "Controller inputs"
-    annotation (Placement(transformation(extent={{-140,-20},{-100,20}})));
-  discrete output Real y[ny](each start=0, each fixed=true) "Controller outputs, held between samples (0 before the first sample)"
-    annotation (Placement(transformation(extent={{100,-10},{120,10}})));
+  extends PyCtrl.Interfaces.PartialSampledController;
 
 protected
   PyCtrl.Controller ctrl = PyCtrl.Controller(target, settings, nu, ny) "Handle of the live Python controller";

@@ -22,13 +22,14 @@ model HysteresisRoom "Two-state room whose heater is switched by the Python hyst
   Real Q(unit="W") "Heat flow from the heater to the zone air";
   Real y(unit="1") "Heater command from the controller, 0 (off) or 1 (on)";
 
-  PyCtrl.Blocks.SampledController con(
+  replaceable PyCtrl.Blocks.SampledController con(
     target="pyctrl.controllers:Hysteresis",
     settings="{\"low\": 20, \"high\": 21}",
     nu=1,
     ny=1,
     samplePeriod=900,
-    startTime=0) "Hysteresis in Python: heater on below 20 degC, off above 21 degC"
+    startTime=0) constrainedby PyCtrl.Interfaces.PartialSampledController(nu=1, ny=1)
+    "Hysteresis in Python: heater on below 20 degC, off above 21 degC"
     annotation (Placement(transformation(extent={{-10,-10},{10,10}})));
 
 protected
