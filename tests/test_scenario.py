@@ -1,6 +1,9 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""Scenario folders: periods, the file contract, PV sizing, determinism, real weather."""
+"""Scenario folders: periods, the file contract, PV sizing, determinism, real weather, bad weather."""
 import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -8,14 +11,16 @@ import pytest
 
 pytest.importorskip("pvlib")
 
+from pyctrl import weather
 from pyctrl.errors import SettingsError
 from pyctrl.neighborhood import pv
-from pyctrl.neighborhood._weather import read_epw, read_mos, synthetic
+from pyctrl.neighborhood._weather import hourly, synthetic, synthetic_table
 from pyctrl.neighborhood.interface import N_DWELLINGS
 from pyctrl.neighborhood.periods import parse_period
 from pyctrl.neighborhood.scenario import column_names, read_scenario, write_scenario
 
-WEATHER = Path(__file__).resolve().parents[2] / "shared" / "data" / "weather"
+REPO = Path(__file__).resolve().parents[1]
+WEATHER = REPO.parent / "shared" / "data" / "weather"
 EPW = WEATHER / "BEL_VLG_Uccle.064470_TMYx.2007-2021.epw"
 MOS = WEATHER / "BEL_VLG_Uccle.064470_TMYx.2007-2021.mos"
 needs_weather = pytest.mark.skipif(not EPW.is_file() or not MOS.is_file(),
@@ -108,11 +113,17 @@ def test_synthetic_yield_in_the_computed_range():
 
 @needs_weather
 def test_real_weather_epw_and_mos_agree_and_feed_the_profiles(tmp_path):
-    epw, mos = read_epw(EPW), read_mos(MOS)
+    epw, mos = hourly(weather.read_epw(EPW), str(EPW)), hourly(weather.read_mos(MOS), str(MOS))
     assert abs(epw.latitude - 50.8) < 0.01
+    # The .mos lacks EPW's hour 8760 (pyctrl.weather wraps to its row at t = 0 there).
     for name in ("ghi", "dni", "dhi", "wind"):
         assert np.array_equal(getattr(epw, name)[:-1], getattr(mos, name)[:-1])
     assert np.allclose(epw.T_out[:-1], mos.T_out[:-1])
+    # On the hourly grid the file's rows come through unchanged.
+    raw = weather.read_epw(EPW)
+    for name, column in (("T_out", raw.T_dry), ("ghi", raw.ghi), ("dni", raw.dni), ("dhi", raw.dhi),
+                         ("wind", raw.wind)):
+        assert np.array_equal(getattr(epw, name), column), name
     y = pv.annual_yield_kwh_per_kwp(pv.hourly(epw)["ac_per_kwp"])
     # The reference computed 860-1000 kWh/kWp; this TMYx year is sunnier (GHI ~1113 kWh/m2).
     assert 860 <= y <= 1060
@@ -128,3 +139,76 @@ def test_real_weather_epw_and_mos_agree_and_feed_the_profiles(tmp_path):
         assert lo - 1e-9 <= s["T_out"][i] <= hi + 1e-9
     # Summer irradiance on the south facade peaks in the hundreds of W/m2.
     assert 200 < s["I_sol_s"].max() < 1000
+
+
+# ------------------------------------------------------------------ weather files the scenario refuses
+
+def _write_epw(path, table):
+    """An hourly EPW of a pyctrl.weather.Weather year: the fields the readers use, placeholders elsewhere."""
+    days = (31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31)
+    header = [f"LOCATION,Test,,,pyctrl,000000,{table.latitude!r},{table.longitude!r},{table.time_zone!r},100.0"]
+    header += ["DESIGN CONDITIONS,0", "TYPICAL/EXTREME PERIODS,0", "GROUND TEMPERATURES,0",
+               "HOLIDAYS/DAYLIGHT SAVINGS,No,0,0,0", "COMMENTS 1,written by tests/test_scenario.py", "COMMENTS 2,",
+               "DATA PERIODS,1,1,Data,Sunday,1/ 1,12/31"]
+    rows, k = [], 0
+    for month, n in enumerate(days, start=1):
+        for day in range(1, n + 1):
+            for hour in range(1, 25):
+                rows.append(f"2011,{month},{day},{hour},0,?9?9,{float(table.T_dry[k])!r},0.0,80,101325,0,0,300,"
+                            f"{float(table.ghi[k])!r},{float(table.dni[k])!r},{float(table.dhi[k])!r},0,0,0,0,180,"
+                            f"{float(table.wind[k])!r}")
+                k += 1
+    path.write_text("\n".join(header + rows) + "\n", encoding="latin-1")
+    return header, rows
+
+
+def _scenario_cli(tmp_path, weather_file):
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO / "python"), os.environ.get("PYTHONPATH", "")]))
+    return subprocess.run([sys.executable, "-m", "pyctrl.cli", "neighborhood", "scenario", "--period", "winter",
+                           "--weather", str(weather_file), "--output", str(tmp_path / "out")],
+                          capture_output=True, text=True, env=env, timeout=300)
+
+
+@pytest.fixture(scope="module")
+def synthetic_epw(tmp_path_factory):
+    path = tmp_path_factory.mktemp("epw") / "synthetic.epw"
+    header, rows = _write_epw(path, synthetic_table())
+    return path, header, rows
+
+
+def test_an_epw_of_the_synthetic_year_gives_the_synthetic_scenario(synthetic_epw, winter, tmp_path):
+    # The file goes through pyctrl.weather and the resampling onto the hourly grid; the
+    # synthetic year skips the file: both must give the same profiles, to the last bit.
+    s = write_scenario(tmp_path / "s", "winter", seed=5, weather=str(synthetic_epw[0]))
+    ref = read_scenario(winter)
+    assert s.names == ref.names
+    np.testing.assert_array_equal(s.data, ref.data)
+    assert s.meta["pv_kwp"] == ref.meta["pv_kwp"] and s.meta["weather"] == str(synthetic_epw[0].resolve())
+
+
+@pytest.mark.parametrize("marker", ["99.9", "9999"])
+def test_scenario_refuses_an_epw_missing_value_marker_in_the_dry_bulb(synthetic_epw, tmp_path, marker):
+    _, header, rows = synthetic_epw
+    i = 1000
+    fields = rows[i].split(",")
+    fields[6] = marker
+    bad = tmp_path / "missing.epw"
+    bad.write_text("\n".join(header + rows[:i] + [",".join(fields)] + rows[i + 1:]) + "\n", encoding="latin-1")
+    proc = _scenario_cli(tmp_path, bad)
+    assert proc.returncode != 0
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in proc.stderr, proc.stderr
+    assert f"{bad} line {len(header) + i + 1}: field 7 (dry bulb temperature) = {marker} is a missing-value " \
+           f"marker" in lines[0], lines[0]
+    assert not (tmp_path / "out" / "profiles.csv").exists()
+
+
+def test_scenario_refuses_a_year_with_a_gap_and_a_table_without_wind(tmp_path):
+    w = weather.synthetic(start_day=1, days=30, seed=1)
+    short = tmp_path / "month.mos"
+    weather.write_mos(short, w)
+    with pytest.raises(SettingsError, match=r"month\.mos: 720 rows 3600 s apart cover 30 days"):
+        write_scenario(tmp_path / "s", "winter", weather=str(short))
+    year = weather.synthetic(seed=1)
+    with pytest.raises(SettingsError, match="no wind speed"):
+        hourly(year, "synthetic(seed=1)")

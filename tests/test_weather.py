@@ -160,3 +160,66 @@ def test_readers_name_file_line_and_field(tmp_path):
             weather.read_epw(hot)
         with pytest.raises(SimulationError, match=r"hot\.epw line 21: field 7 \(dry bulb temperature\)"):
             pyctrl.simulate("building", "native:hysteresis", period=900, stop_time=900, params={"weather": str(hot)})
+
+
+def _tiny_mos(path, value, column):
+    """A three-row hourly .mos (enough for both readers) with ``value`` in ``column`` (1-based) of row 2."""
+    rows = []
+    for k in range(3):
+        row = [str(3600.0 * k), "5.0"] + ["1"] * 28
+        if k == 1:
+            row[column - 1] = value
+        rows.append("\t".join(row))
+    path.write_text("\n".join(["#1", "double tab1(3,30)", "#LOCATION,X,,,s,0,50.0,4.0,1.0,0"] + rows) + "\n")
+
+
+@pytest.mark.parametrize("column", [2, 9, 5], ids=["dry-bulb", "ghi", "unused-column"])
+def test_nan_in_a_mos_is_not_a_value_in_c_and_python(tmp_path, column):
+    path = tmp_path / "nan.mos"
+    _tiny_mos(path, "NaN", column)
+    expected = rf"nan\.mos line 5, field {column}: NaN is not a value"
+    with pytest.raises(SettingsError, match=expected):
+        weather.read_mos(path)
+    with pytest.raises(SimulationError, match=expected):
+        pyctrl.simulate("building", "native:hysteresis", period=900, stop_time=900, params={"weather": str(path)})
+    _tiny_mos(path, "2.0", column)  # the same file with a number there reads
+    assert len(weather.read_mos(path).time) == 3
+
+
+@pytest.mark.parametrize("value, marker", [("99.9", True), ("9999", True), ("85", False)])
+def test_a_missing_value_marker_is_named_as_such_by_both_readers(tmp_path, value, marker):
+    path = tmp_path / "gap.mos"
+    _tiny_mos(path, value, 2)
+    what = "is a missing-value marker, not data" if marker else r"is outside \[-70, 70\]"
+    expected = rf"gap\.mos line 5: field 2 \(dry bulb temperature\) = {value} {what}"
+    with pytest.raises(SettingsError, match=expected):
+        weather.read_mos(path)
+    with pytest.raises(SimulationError, match=expected):
+        pyctrl.simulate("building", "native:hysteresis", period=900, stop_time=900, params={"weather": str(path)})
+
+
+def test_wind_is_read_checked_and_optional(tmp_path):
+    path = tmp_path / "w.mos"
+    _tiny_mos(path, "4.5", 17)
+    w = weather.read_mos(path)
+    assert list(w.wind) == [1.0, 4.5, 1.0] and w.at([3600.0])["wind"][0] == 4.5
+    _tiny_mos(path, "999", 17)
+    with pytest.raises(SettingsError, match=r"line 5: field 17 \(wind speed\) = 999 is a missing-value marker"):
+        weather.read_mos(path)
+    short = tmp_path / "short.mos"
+    rows = ["\t".join([str(3600.0 * k), "5.0"] + ["1"] * 9) for k in range(3)]
+    short.write_text("\n".join(["#1", "double tab1(3,11)", "#LOCATION,X,,,s,0,50.0,4.0,1.0,0"] + rows) + "\n")
+    w = weather.read_mos(short)
+    assert w.wind is None and "wind" not in w.at([0.0])
+
+
+def test_read_picks_the_format_by_content_like_c_and_names_unreadable_files(tmp_path):
+    path = tmp_path / "table.txt"
+    _tiny_mos(path, "2.0", 2)
+    assert len(weather.read(path).time) == 3
+    other = tmp_path / "other.txt"
+    other.write_text("hello\n")
+    with pytest.raises(SettingsError, match=r"other\.txt: neither EPW"):
+        weather.read(other)
+    with pytest.raises(SettingsError, match=r"nope\.epw: cannot open"):
+        weather.read(tmp_path / "nope.epw")

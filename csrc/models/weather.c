@@ -189,16 +189,48 @@ static int day_of_year(int month, int day)
     return before[month - 1] + day;
 }
 
+/* EPW's missing-value markers, all nines (99.9 temperatures, 9999
+ * radiation, ...): named as such, since a user reading "outside the range"
+ * would look for a typo rather than a gap.  pyctrl/weather.py keeps the same
+ * list and messages. */
+static int is_marker(double v)
+{
+    static const double markers[] = {99.9, 999.0, 999.9, 9999.0, 99999.0, 999999.0, 9999999.0, 99999999.0,
+                                     999999999.0};
+    size_t i;
+    for (i = 0; i < sizeof markers / sizeof markers[0]; i++) {
+        if (fabs(v - markers[i]) <= 1e-9 * markers[i]) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static const char *not_finite_name(double v)
+{
+    return isnan(v) ? "NaN" : (v > 0 ? "infinity" : "-infinity");
+}
+
 /* Check a value against its physical range; message names the field. */
 static int check_range(double v, double lo, double hi, const char *what, const char *path, int line_no, int field,
                        char *err, int cap)
 {
-    if (!(v >= lo && v <= hi)) {
-        say(err, cap, "weather file %s line %d: field %d (%s) = %g is missing or outside [%g, %g]", path, line_no,
-            field, what, v, lo, hi);
-        return -1;
+    if (v >= lo && v <= hi) {
+        return 0;
     }
-    return 0;
+    if (!isfinite(v)) {
+        say(err, cap, "weather file %s line %d, field %d (%s): %s is not a value", path, line_no, field, what,
+            not_finite_name(v));
+    } else if (is_marker(v)) {
+        say(err, cap,
+            "weather file %s line %d: field %d (%s) = %g is a missing-value marker, not data (valid range [%g, %g]); "
+            "fill the gap or use a complete file",
+            path, line_no, field, what, v, lo, hi);
+    } else {
+        say(err, cap, "weather file %s line %d: field %d (%s) = %g is outside [%g, %g]", path, line_no, field, what,
+            v, lo, hi);
+    }
+    return -1;
 }
 
 /* Rows must be evenly spaced: t_k = t_0 + k*dt within 1 % of dt (.mos
@@ -310,11 +342,30 @@ static int read_epw(char *text, const char *path, pyctrl_weather *w, char *err, 
                 path, line_no);
             goto cleanup;
         }
-        if (parse_number(fields[6], &T) != 0 || parse_number(fields[13], &ghi) != 0 ||
-            parse_number(fields[14], &dni) != 0 || parse_number(fields[15], &dhi) != 0) {
-            say(err, cap, "weather file %s line %d: dry bulb (field 7) or radiation (fields 14-16) not a number",
-                path, line_no);
-            goto cleanup;
+        {
+            static const int idx[4] = {6, 13, 14, 15};
+            static const char *const what[4] = {"dry bulb temperature", "global horizontal radiation",
+                                                 "direct normal radiation", "diffuse horizontal radiation"};
+            double *dst[4];
+            int i;
+            dst[0] = &T;
+            dst[1] = &ghi;
+            dst[2] = &dni;
+            dst[3] = &dhi;
+            for (i = 0; i < 4; i++) {
+                if (parse_number(fields[idx[i]], dst[i]) != 0) {
+                    /* parse_number refuses NaN and infinity too: say which it was. */
+                    double raw = strtod(fields[idx[i]], NULL);
+                    if (!isfinite(raw)) {
+                        say(err, cap, "weather file %s line %d, field %d (%s): %s is not a value", path, line_no,
+                            idx[i] + 1, what[i], not_finite_name(raw));
+                    } else {
+                        say(err, cap, "weather file %s line %d: field %d (%s) is not a number: \"%.20s\"", path,
+                            line_no, idx[i] + 1, what[i], fields[idx[i]]);
+                    }
+                    goto cleanup;
+                }
+            }
         }
         if (check_range(T, -70.0, 70.0, "dry bulb temperature", path, line_no, 7, err, cap) != 0 ||
             check_range(ghi, 0.0, 1500.0, "global horizontal radiation", path, line_no, 14, err, cap) != 0 ||
@@ -425,6 +476,12 @@ static int read_mos(char *text, const char *path, pyctrl_weather *w, char *err, 
             }
             errno = 0;
             v[nv] = strtod(p, &end);
+            if (end != p && !isfinite(v[nv])) {
+                /* strtod reads "nan" and "inf": in a table they are not data, in any column. */
+                say(err, cap, "weather file %s line %d, field %d: %s is not a value", path, line_no, nv + 1,
+                    not_finite_name(v[nv]));
+                goto cleanup;
+            }
             if (end == p || errno != 0) {
                 say(err, cap, "weather file %s line %d: field %d is not a number: \"%.20s\"", path, line_no, nv + 1,
                     p);

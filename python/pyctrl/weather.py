@@ -11,6 +11,13 @@ The conventions are those of ``csrc/models/weather.h`` (tests check that both ag
   and so is placed at ``t_k - step/2``.
 - Linear interpolation between rows; the table repeats with period ``n*step`` (a year for
   EPW and TMY3 files).
+
+Missing data: EPW writes a missing value as a marker made of nines (99.9 for a
+temperature, 9999 for radiation, 999 for wind speed).  Both readers, this one and the C one,
+refuse a file whose dry bulb or radiation holds such a marker, a NaN or any value out of its
+physical range, naming the file, line and field (this one also checks the wind speed, which
+only Python reads): a gap has to be filled before the file is used, as a silent 99.9 degC
+would be simulated as weather.
 """
 from __future__ import annotations
 
@@ -29,7 +36,14 @@ SECONDS_PER_DAY = 86400.0
 SECONDS_PER_YEAR = 365 * SECONDS_PER_DAY
 _DAYS_BEFORE_MONTH = (0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334)
 # 1-based columns of a TMY3 .mos table (Modelica Buildings' ReaderTMY3).
-_MOS_TIME, _MOS_T, _MOS_GHI, _MOS_DNI, _MOS_DHI = 1, 2, 9, 10, 11
+_MOS_TIME, _MOS_T, _MOS_GHI, _MOS_DNI, _MOS_DHI, _MOS_WIND = 1, 2, 9, 10, 11, 17
+# 1-based EPW field of the wind speed (m/s); the others are named where they are read.
+_EPW_WIND = 22
+# The C reader reads at most this many numbers of a .mos row; the rest of a row is ignored by both.
+_MOS_MAX_FIELDS = 32
+# EPW's missing-value markers (EnergyPlus Auxiliary Programs, "Weather Converter"): 99.9
+# (temperatures), 999 (wind speed, humidity), 9999 (radiation), 99999 and more nines elsewhere.
+_MARKERS = (99.9, 999.0, 999.9, 9999.0, 99999.0, 999999.0, 9999999.0, 99999999.0, 999999999.0)
 
 
 @dataclass(frozen=True)
@@ -49,6 +63,9 @@ class Weather:
         Site in degrees north and east.
     time_zone : float
         Hours east of UTC of the local standard time.
+    wind : numpy.ndarray or None
+        Wind speed in m/s at ``time`` (EPW field 22, ``.mos`` column 17), None when the file
+        has no such column (a ``.mos`` table of 11 columns) or for :func:`synthetic`.
     """
 
     time: np.ndarray
@@ -59,6 +76,7 @@ class Weather:
     latitude: float
     longitude: float
     time_zone: float
+    wind: np.ndarray | None = None
 
     @property
     def step(self) -> float:
@@ -77,15 +95,19 @@ class Weather:
         return column[k] + frac * (column[k1] - column[k])
 
     def at(self, t) -> dict:
-        """Weather at time(s) ``t`` (s): a dict of arrays ``T_dry``, ``ghi``, ``dni``, ``dhi``."""
+        """Weather at time(s) ``t`` (s): a dict of arrays ``T_dry``, ``ghi``, ``dni``, ``dhi``,
+        and ``wind`` when the table has it (a value at ``time``, like the temperature)."""
         t = np.asarray(t, dtype=float)
         t_rad = t + 0.5 * self.step
-        return {
+        out = {
             "T_dry": self._interp(self.T_dry, t),
             "ghi": self._interp(self.ghi, t_rad),
             "dni": self._interp(self.dni, t_rad),
             "dhi": self._interp(self.dhi, t_rad),
         }
+        if self.wind is not None:
+            out["wind"] = self._interp(self.wind, t)
+        return out
 
 
 def _check_location(fields, path, line_no):
@@ -105,12 +127,26 @@ def _check_location(fields, path, line_no):
     return lat, lon, tz
 
 
+def _is_marker(v):
+    return any(abs(v - m) <= 1e-9 * m for m in _MARKERS)
+
+
 def _check_range(values, lines, lo, hi, what, field, path):
     bad = np.flatnonzero(~((values >= lo) & (values <= hi)))
     if bad.size:
         i = bad[0]
-        raise SettingsError(f"weather file {path} line {lines[i]}: field {field} ({what}) = {values[i]:g} is missing "
-                            f"or outside [{lo:g}, {hi:g}]")
+        v = float(values[i])
+        where = f"weather file {path} line {lines[i]}"
+        if not math.isfinite(v):
+            raise SettingsError(f"{where}, field {field} ({what}): {_not_finite(v)} is not a value")
+        if _is_marker(v):
+            raise SettingsError(f"{where}: field {field} ({what}) = {v:g} is a missing-value marker, not data "
+                                f"(valid range [{lo:g}, {hi:g}]); fill the gap or use a complete file")
+        raise SettingsError(f"{where}: field {field} ({what}) = {v:g} is outside [{lo:g}, {hi:g}]")
+
+
+def _not_finite(v):
+    return "NaN" if v != v else ("infinity" if v > 0 else "-infinity")
 
 
 def _check_spacing(times, lines, path):
@@ -126,6 +162,47 @@ def _check_spacing(times, lines, path):
         i = bad[0]
         raise SettingsError(f"weather file {path} line {lines[i]}: time {times[i]:.10g} s breaks the regular step "
                             f"of {dt:g} s")
+
+
+def _open(path):
+    # latin-1 decodes any byte, so a stray accent in a city name is no error; a file that
+    # cannot be opened is a user error, said in one line like every other.
+    try:
+        return open(path, encoding="latin-1")
+    except OSError as e:
+        raise SettingsError(f"weather file {path}: cannot open: {e.strerror or e}") from None
+
+
+def _number(fields, field, what, path, line_no, finite=True):
+    """Field ``field`` (1-based) of an EPW row as a float.
+
+    ``finite=False`` lets NaN through to the range check, which names it with the range.
+    """
+    try:
+        v = float(fields[field - 1])
+    except ValueError:
+        raise SettingsError(f"weather file {path} line {line_no}: field {field} ({what}) is not a number: "
+                            f"{fields[field - 1][:20]!r}") from None
+    if finite and not math.isfinite(v):
+        raise SettingsError(f"weather file {path} line {line_no}, field {field} ({what}): {_not_finite(v)} is not "
+                            f"a value")
+    return v
+
+
+def _optional_number(fields, field, what, path, line_no):
+    """Field ``field`` (1-based) as a float, or None when the row is shorter."""
+    if len(fields) < field:
+        return None
+    return _number(fields, field, what, path, line_no, finite=False)
+
+
+def _wind_column(values, lines, field, path):
+    """The wind speed column, checked, or None unless every row has one."""
+    if not values or any(v is None for v in values):
+        return None
+    a = np.array(values, dtype=float)
+    _check_range(a, lines, 0, 40, "wind speed", field, path)
+    return a
 
 
 def read_epw(path) -> Weather:
@@ -147,9 +224,9 @@ def read_epw(path) -> Weather:
         Naming the file, line and field of anything malformed or missing.
     """
     path = os.fspath(path)
-    times, T, ghi, dni, dhi, lines = [], [], [], [], [], []
+    times, T, ghi, dni, dhi, wind, lines = [], [], [], [], [], [], []
     location = None
-    with open(path, encoding="latin-1") as f:
+    with _open(path) as f:
         for line_no, line in enumerate(f, start=1):
             line = line.rstrip("\r\n")
             if line_no <= 8:
@@ -165,12 +242,11 @@ def read_epw(path) -> Weather:
             if len(fields) < 16:
                 raise SettingsError(f"weather file {path} line {line_no}: {len(fields)} fields, an EPW data row has "
                                     f"at least 16")
-            try:
-                month, day, hour, minute = (int(float(fields[i])) for i in (1, 2, 3, 4))
-                values = [float(fields[i]) for i in (6, 13, 14, 15)]
-            except ValueError:
-                raise SettingsError(f"weather file {path} line {line_no}: date, dry bulb (field 7) or radiation "
-                                    f"(fields 14-16) not a number") from None
+            month, day, hour, minute = (int(_number(fields, i, what, path, line_no))
+                                        for i, what in ((2, "month"), (3, "day"), (4, "hour"), (5, "minute")))
+            values = [_number(fields, i, what, path, line_no, finite=False)
+                      for i, what in ((7, "dry bulb temperature"), (14, "global horizontal radiation"),
+                                      (15, "direct normal radiation"), (16, "diffuse horizontal radiation"))]
             if not (1 <= month <= 12 and 1 <= day <= 31 and 1 <= hour <= 24 and 0 <= minute <= 60):
                 raise SettingsError(f"weather file {path} line {line_no}: date {month}/{day} hour {hour} minute "
                                     f"{minute} is not valid")
@@ -181,6 +257,7 @@ def read_epw(path) -> Weather:
             times.append((doy - 1) * SECONDS_PER_DAY + (hour - 1) * 3600.0
                          + (3600.0 if minute in (0, 60) else minute * 60.0))
             T.append(values[0]); ghi.append(values[1]); dni.append(values[2]); dhi.append(values[3])
+            wind.append(_optional_number(fields, _EPW_WIND, "wind speed", path, line_no))
             lines.append(line_no)
     if location is None:
         raise SettingsError(f"weather file {path}: no LOCATION line")
@@ -190,7 +267,7 @@ def read_epw(path) -> Weather:
     _check_range(arrays[3], lines, 0, 1500, "direct normal radiation", 15, path)
     _check_range(arrays[4], lines, 0, 1000, "diffuse horizontal radiation", 16, path)
     _check_spacing(arrays[0], lines, path)
-    w = Weather(*arrays, *location)
+    w = Weather(*arrays, *location, wind=_wind_column(wind, lines, _EPW_WIND, path))
     if w.step != 3600.0:
         raise SettingsError(f"weather file {path}: EPW rows {w.step:g} s apart; only hourly EPW files are supported")
     return w
@@ -216,8 +293,8 @@ def read_mos(path) -> Weather:
     path = os.fspath(path)
     rows = cols = None
     location = None
-    data, lines = [], []
-    with open(path, encoding="latin-1") as f:
+    data, wind, lines = [], [], []
+    with _open(path) as f:
         for line_no, line in enumerate(f, start=1):
             text = line.strip()
             if not text:
@@ -236,14 +313,25 @@ def read_mos(path) -> Weather:
                     raise SettingsError(f"weather file {path} line {line_no}: expected a table declaration like "
                                         f"\"double tab1(8760,30)\" with at least 11 columns, got {text[:40]!r}") from None
                 continue
-            parts = text.replace(",", " ").split()
+            parts = text.replace(",", " ").split()[:_MOS_MAX_FIELDS]
             if len(parts) < 11:
                 raise SettingsError(f"weather file {path} line {line_no}: {len(parts)} fields, a TMY3 row needs at "
                                     f"least 11 (declared {cols})")
-            try:
-                data.append([float(parts[c - 1]) for c in (_MOS_TIME, _MOS_T, _MOS_GHI, _MOS_DNI, _MOS_DHI)])
-            except ValueError:
-                raise SettingsError(f"weather file {path} line {line_no}: a field is not a number") from None
+            row = []
+            for c, field in enumerate(parts, start=1):
+                try:
+                    v = float(field)
+                except ValueError:
+                    raise SettingsError(f"weather file {path} line {line_no}: field {c} is not a number: "
+                                        f"{field[:20]!r}") from None
+                if not math.isfinite(v):
+                    # Said here, for every field, as C does: a NaN is not a gap that the range checks
+                    # below could call "missing".
+                    raise SettingsError(f"weather file {path} line {line_no}, field {c}: {_not_finite(v)} is not "
+                                        f"a value")
+                row.append(v)
+            data.append([row[c - 1] for c in (_MOS_TIME, _MOS_T, _MOS_GHI, _MOS_DNI, _MOS_DHI)])
+            wind.append(row[_MOS_WIND - 1] if len(row) >= _MOS_WIND else None)
             lines.append(line_no)
     if rows is None:
         raise SettingsError(f"weather file {path}: no table declaration (\"double tab1(rows,cols)\")")
@@ -257,17 +345,32 @@ def read_mos(path) -> Weather:
                          (4, _MOS_DHI, "diffuse horizontal radiation")):
         _check_range(a[:, col], lines, 0, 1500, what, c, path)
     _check_spacing(a[:, 0], lines, path)
-    return Weather(a[:, 0].copy(), a[:, 1].copy(), a[:, 2].copy(), a[:, 3].copy(), a[:, 4].copy(), *location)
+    return Weather(a[:, 0].copy(), a[:, 1].copy(), a[:, 2].copy(), a[:, 3].copy(), a[:, 4].copy(), *location,
+                   wind=_wind_column(wind, lines, _MOS_WIND, path))
 
 
 def read(path) -> Weather:
-    """Read ``path`` as EPW (``.epw``) or TMY3 (``.mos``), by its extension."""
+    """Read ``path`` as EPW or TMY3 ``.mos``: by its extension, else by its first line, as C does.
+
+    Raises
+    ------
+    SettingsError
+        If the file cannot be opened, is neither format, or is malformed (see the readers).
+    """
+    path = os.fspath(path)
     suffix = Path(path).suffix.lower()
     if suffix == ".epw":
         return read_epw(path)
     if suffix == ".mos":
         return read_mos(path)
-    raise SettingsError(f"weather file {os.fspath(path)}: unknown extension {suffix!r} (expected .epw or .mos)")
+    with _open(path) as f:
+        head = f.read(16)
+    if head.startswith("LOCATION,"):
+        return read_epw(path)
+    if head.startswith("#1"):
+        return read_mos(path)
+    raise SettingsError(f"weather file {path}: neither EPW (.epw, starts with LOCATION) nor TMY3 .mos (starts "
+                        f"with #1)")
 
 
 def synthetic(start_day: int = 1, days: int = 365, seed: int = 0, latitude: float = 50.8, longitude: float = 4.36,

@@ -1,14 +1,16 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""Hourly weather for the scenario generator: EPW, Modelica Buildings .mos, or synthetic.
+"""The neighbourhood's view of the weather: a year of hourly values, taken from ``pyctrl.weather``.
 
-This is a local reader kept behind one function, :func:`load_weather`, so that it can be
-swapped for ``pyctrl.weather`` (written by another engineer) without touching the rest of
-the scenario code.
+Files are read by :mod:`pyctrl.weather` only (the one Python reader, which agrees with the C
+one and refuses EPW missing-value markers); this module resamples a table onto the grid the
+scenario generator and pvlib work on, and holds the neighbourhood's synthetic stand-in year.
 
-Convention (the EPW one): hour h = 1..8760 of a 365-day year.  The temperature and wind
+The grid (the EPW convention): hour h = 1..8760 of a 365-day year.  Temperature and wind
 are values at the end of the hour, t = h*3600 s; irradiances are means over the hour
-[(h-1)*3600, h*3600).  A .mos file (Buildings' ConvertWeatherData layout) carries the
-same data with row time t = h*3600 (plus a copy of hour 1 at t = 0 and without hour 8760).
+[(h-1)*3600, h*3600).  An hourly EPW table, whose rows sit on that grid, comes through
+unchanged; a Buildings ``.mos`` table (rows at t = 0..8759*3600, without EPW's hour 8760)
+gives its own row at each hour h < 8760 and, for hour 8760, the value ``pyctrl.weather``
+interpolates when the year wraps (its row at t = 0); other steps are interpolated.
 """
 import math
 from dataclasses import dataclass, field
@@ -16,10 +18,13 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import weather as _w
 from ..errors import SettingsError
 
 HOURS = 8760
 UCCLE = (50.8, 4.36)  # latitude N, longitude E (the reference's location)
+#: The synthetic year's wind speed, m/s (it only enters the PV cell temperature).
+SYNTHETIC_WIND = 3.0
 
 
 @dataclass
@@ -44,85 +49,49 @@ class HourlyWeather:
         return np.interp(np.mod(t, HOURS * 3600.0), hours_t, values)
 
 
-def _check(path, n, what):
-    if n < HOURS:
-        raise SettingsError(f"weather file {path}: found {n} hourly rows of {what}, expected {HOURS}")
+def hourly(table, source):
+    """Resample a :class:`pyctrl.weather.Weather` year onto the hourly grid.
+
+    Parameters
+    ----------
+    table : pyctrl.weather.Weather
+        A table that covers one 365-day year (its period ``n * step``) and has a wind speed.
+    source : str
+        What it came from (a path, or "synthetic"), kept in the scenario's metadata.
+
+    Raises
+    ------
+    SettingsError
+        If the table does not span a year or has no wind column.
+    """
+    span = len(table.time) * table.step
+    if abs(span - HOURS * 3600.0) > 1.0:
+        raise SettingsError(f"weather file {source}: {len(table.time)} rows {table.step:g} s apart cover "
+                            f"{span / 86400.0:g} days; the neighbourhood needs one 365-day year (the PV is sized "
+                            f"on the yearly yield)")
+    if table.wind is None:
+        raise SettingsError(f"weather file {source}: no wind speed (EPW field 22, .mos column 17), which the PV "
+                            f"cell temperature needs")
+    end = np.arange(1, HOURS + 1) * 3600.0
+    at_end = table.at(end)
+    # at(t) gives the radiation mean of the step centred on t: the hour mean is at mid-hour.
+    mid = table.at(end - 1800.0)
+    return HourlyWeather(at_end["T_dry"], mid["ghi"], mid["dni"], mid["dhi"], at_end["wind"], table.latitude,
+                         table.longitude, table.time_zone, source)
 
 
-def read_epw(path):
-    """Read an EnergyPlus weather file into :class:`HourlyWeather`."""
-    path = Path(path)
-    lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
-    if not lines or not lines[0].startswith("LOCATION"):
-        raise SettingsError(f"weather file {path}: first line is not an EPW LOCATION line")
-    loc = lines[0].split(",")
-    try:
-        lat, lon, tz = float(loc[6]), float(loc[7]), float(loc[8])
-    except (IndexError, ValueError):
-        raise SettingsError(f"weather file {path}: cannot read latitude/longitude/time zone from "
-                            f"{lines[0][:120]!r}") from None
-    rows = []
-    for number, line in enumerate(lines[8:], start=9):
-        if not line.strip():
-            continue
-        f = line.split(",")
-        try:
-            # fields: 6 dry bulb, 13 GHI, 14 DNI, 15 DHI, 21 wind speed
-            rows.append((float(f[6]), float(f[13]), float(f[14]), float(f[15]), float(f[21])))
-        except (IndexError, ValueError):
-            raise SettingsError(f"weather file {path}, line {number}: not an EPW data row") from None
-    _check(path, len(rows), "data")
-    a = np.array(rows[:HOURS])
-    return HourlyWeather(a[:, 0], a[:, 1], a[:, 2], a[:, 3], a[:, 4], lat, lon, tz, str(path))
-
-
-def read_mos(path):
-    """Read a Modelica Buildings/IDEAS .mos weather table into :class:`HourlyWeather`."""
-    path = Path(path)
-    lat, lon, tz = UCCLE[0], UCCLE[1], 1.0
-    rows = []
-    with open(path, encoding="utf-8", errors="replace") as fh:
-        for number, line in enumerate(fh, start=1):
-            s = line.strip()
-            if not s:
-                continue
-            if s.startswith("#LOCATION"):
-                loc = s.split(",")
-                try:
-                    lat, lon, tz = float(loc[6]), float(loc[7]), float(loc[8])
-                except (IndexError, ValueError):
-                    pass
-                continue
-            if s[0] in "#d":  # comments and the "double tab1(8760,30)" line
-                continue
-            f = s.split()
-            try:
-                # columns: 1 time, 2 dry bulb, 9 GHI, 10 DNI, 11 DHI, 17 wind speed
-                rows.append((float(f[0]), float(f[1]), float(f[8]), float(f[9]), float(f[10]), float(f[16])))
-            except (IndexError, ValueError):
-                raise SettingsError(f"weather file {path}, line {number}: not a .mos data row") from None
-    a = np.array(rows)
-    if a.ndim != 2 or len(a) < HOURS - 1:
-        raise SettingsError(f"weather file {path}: found {len(a)} rows, expected about {HOURS}")
-    hour = np.rint(a[:, 0] / 3600.0).astype(int)
-    table = np.full((HOURS, 5), np.nan)
-    keep = (hour >= 1) & (hour <= HOURS)
-    table[hour[keep] - 1] = a[keep, 1:]
-    if np.isnan(table[-1]).all():  # Buildings drops hour 8760: the year wraps, repeat hour 8759
-        table[-1] = table[-2]
-    if np.isnan(table).any():
-        raise SettingsError(f"weather file {path}: hours missing (expected rows at t = 3600..{HOURS * 3600} s)")
-    return HourlyWeather(table[:, 0], table[:, 1], table[:, 2], table[:, 3], table[:, 4], lat, lon, tz, str(path))
-
-
-def synthetic(latitude=UCCLE[0], longitude=UCCLE[1]):
-    """A deterministic stand-in year for Uccle: smooth temperatures and clear sky dimmed by clouds.
+def synthetic_table(latitude=UCCLE[0], longitude=UCCLE[1]):
+    """The neighbourhood's deterministic stand-in year for Uccle, as a :class:`pyctrl.weather.Weather`.
 
     Temperature: annual mean 10.5 degC, amplitude 7 K (coldest 20 January), daily amplitude
     3.5 K peaking at 15:00.  Irradiance: pvlib's Ineichen clear sky with its Linke turbidity
     table, scaled by a daily clear-sky index drawn once from a fixed generator (seed 2011, not
     the scenario seed: the weather does not change with the occupants), mean 0.72, which puts
-    the PV yield near the one of the real Uccle year.  DNI/DHI from the Erbs split.
+    the PV yield near the one of the real Uccle year.  DNI/DHI from the Erbs split.  Wind:
+    a constant :data:`SYNTHETIC_WIND`.
+
+    It differs from :func:`pyctrl.weather.synthetic` (hourly clouds, temperature noise) on
+    purpose: the case study's figures were made with this year, and its days are smooth.
     """
     import pandas as pd
     import pvlib
@@ -143,20 +112,21 @@ def synthetic(latitude=UCCLE[0], longitude=UCCLE[1]):
     hour_end = (hours + 1) % 24
     T = 10.5 - 7.0 * np.cos(2 * math.pi * (day - 19) / 365.0) \
         + 3.5 * np.cos(2 * math.pi * (hour_end - 15) / 24.0)
-    return HourlyWeather(T, ghi, np.nan_to_num(split["dni"].to_numpy()), np.nan_to_num(split["dhi"].to_numpy()),
-                         np.full(HOURS, 3.0), latitude, longitude, tz, "synthetic")
+    return _w.Weather((hours + 1) * 3600.0, T, ghi, np.nan_to_num(split["dni"].to_numpy()),
+                      np.nan_to_num(split["dhi"].to_numpy()), float(latitude), float(longitude), tz,
+                      wind=np.full(HOURS, SYNTHETIC_WIND))
+
+
+def synthetic(latitude=UCCLE[0], longitude=UCCLE[1]):
+    """:func:`synthetic_table` on the hourly grid."""
+    return hourly(synthetic_table(latitude, longitude), "synthetic")
 
 
 def load_weather(path=None):
-    """The one entry point: None/"synthetic" -> :func:`synthetic`, else read the file by its suffix."""
+    """The one entry point: None/"synthetic" -> :func:`synthetic`, else the file read by ``pyctrl.weather``."""
     if path is None or str(path) == "synthetic":
         return synthetic()
     p = Path(path)
     if not p.is_file():
-        raise SettingsError(f"weather file {p} does not exist")
-    suffix = p.suffix.lower()
-    if suffix == ".epw":
-        return read_epw(p)
-    if suffix in (".mos", ".txt"):
-        return read_mos(p)
-    raise SettingsError(f"weather file {p}: unknown format {suffix!r} (expected .epw or .mos)")
+        raise SettingsError(f"weather file {p} does not exist" if not p.exists() else f"weather file {p} is not a file")
+    return hourly(_w.read(p), str(p))
