@@ -26,7 +26,8 @@ def test_cli_scenario_writes_the_folder(tmp_path, capsys):
     meta = json.loads((tmp_path / "s" / "scenario.json").read_text())
     assert meta["stop"] - meta["start"] == 86400 and meta["seed"] == 4
     assert "33 dwellings" in capsys.readouterr().out
-    assert main(["neighborhood", "scenario", "--period", "spring", "--output", str(tmp_path / "x")]) == 1
+    # bad input (a period that does not exist) is exit 2, as for every command
+    assert main(["neighborhood", "scenario", "--period", "spring", "--output", str(tmp_path / "x")]) == 2
 
 
 @pytest.mark.parametrize("python", [False, True], ids=["native", "python"])

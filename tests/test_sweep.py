@@ -38,7 +38,7 @@ def test_every_run_has_metrics_settings_and_series(swept):
     out, rows = swept
     assert [r["label"] for r in rows] == [c.label for c in CASES]
     for case, row in zip(CASES, rows):
-        d = sweep.run_dir(out, DAY, case)
+        d = sweep.run_dir(out, DAY, case, seed=3)
         if case.label == "Broken":
             continue
         assert row["status"] == "ok", row["status"]
@@ -55,7 +55,7 @@ def test_a_failing_run_is_reported_and_does_not_lose_the_others(swept):
     out, rows = swept
     broken = rows[-1]
     assert "broken on purpose" in broken["status"]
-    err = json.loads((sweep.run_dir(out, DAY, CASES[-1]) / "error.json").read_text())
+    err = json.loads((sweep.run_dir(out, DAY, CASES[-1], seed=3) / "error.json").read_text())
     assert "broken on purpose" in err["error"] and err["seed"] == 3
     assert all(r["status"] == "ok" for r in rows[:-1])
 
@@ -87,7 +87,7 @@ def test_summary_files(swept):
 
 def test_resume_does_not_redo_completed_runs(swept):
     out, rows = swept
-    ok_dirs = [sweep.run_dir(out, DAY, c) for c in CASES[:-1]]
+    ok_dirs = [sweep.run_dir(out, DAY, c, seed=3) for c in CASES[:-1]]
     stamps = [os.stat(d / "metrics.json").st_mtime_ns for d in ok_dirs]
     again = sweep.execute(CASES[:-1], [DAY], out, seed=3, workers=1, progress=False)
     assert [os.stat(d / "metrics.json").st_mtime_ns for d in ok_dirs] == stamps

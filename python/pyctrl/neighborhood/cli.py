@@ -1,21 +1,75 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""``pyctrl neighborhood scenario|run``: the neighbourhood case study from the command line.
+"""``pyctrl neighborhood scenario|run|plot-day|sweep``: the neighbourhood case study from the
+command line.
 
 Kept light at import (the parser is built for every ``pyctrl`` call): numpy, pvlib and the
 simulation are imported inside the run functions.
+
+Exit status of every action: 0 on success; 1 when a run (or, in a sweep, at least one run)
+failed, or a file could not be written; 2 for bad input, found before any work starts
+(arguments, settings, strategies, periods, the weather file, an output folder that is a file
+or cannot be written, a ``--scenario`` folder of another seed, period or weather, a sweep
+folder in use by another sweep); 128 + the signal (130 for SIGINT, 143 for SIGTERM) when a
+sweep was stopped, after writing the summary of the runs that finished.
 """
+import argparse
 import json
 import sys
 
 from ..cli import Command, json_object
 
+EXIT_FAILED = 1
+EXIT_BAD_INPUT = 2
+
+
 def _period_help():
     return "winter (2011-03-18..20), summer (2011-07-22..24) or START:END as YYYY-MM-DD (END exclusive)"
 
 
+def _seed(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be 0 or more, got {value}")
+    return value
+
+
+def _workers(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be 1 or more (leave it out for one per core), got {value}")
+    return value
+
+
+def _timeout(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number of seconds, got {text!r}") from None
+    if not value >= 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be 0 (no limit) or a positive number of seconds, got {text!r}")
+    return value
+
+
+def _fail(action, message, code):
+    print(f"pyctrl neighborhood {action}: {message}", file=sys.stderr)
+    return code
+
+
+def _check_weather(weather):
+    from .run import weather_id
+
+    weather_id(weather)  # a missing or unreadable file: SettingsError
+
+
 def _scenario_configure(p):
     p.add_argument("--period", required=True, metavar="PERIOD", help=_period_help())
-    p.add_argument("--seed", type=int, default=0, help="seed of the occupants (default 0)")
+    p.add_argument("--seed", type=_seed, default=0, help="seed of the occupants, 0 or more (default 0)")
     p.add_argument("--weather", metavar="FILE", default=None,
                    help="EPW or Modelica .mos weather file (default: the synthetic year)")
     p.add_argument("--output", "-o", required=True, metavar="DIR",
@@ -24,13 +78,22 @@ def _scenario_configure(p):
 
 def _scenario_run(args):
     from ..errors import PyctrlError
+    from .periods import parse_period
     from .scenario import write_scenario
+    from .sweep import check_output_dir
 
+    try:
+        parse_period(args.period)
+        _check_weather(args.weather)
+        check_output_dir(args.output)
+    except PyctrlError as e:
+        return _fail("scenario", e, EXIT_BAD_INPUT)
     try:
         s = write_scenario(args.output, args.period, args.seed, args.weather)
     except PyctrlError as e:
-        print(f"pyctrl neighborhood scenario: {e}", file=sys.stderr)
-        return 1
+        return _fail("scenario", e, EXIT_BAD_INPUT)
+    except OSError as e:
+        return _fail("scenario", f"cannot write {args.output}: {e}", EXIT_FAILED)
     m = s.meta
     print(f"wrote {args.output}: {m['period']} {m['start']:.0f}..{m['stop']:.0f} s, {m['n_dwellings']} dwellings, "
           f"{len(s.data)} steps, PV {sum(m['pv_kwp']):.1f} kWp in total")
@@ -44,71 +107,141 @@ def _run_configure(p):
     p.add_argument("--settings", "-s", type=json_object, default=None, metavar="JSON",
                    help="controller settings as a JSON object")
     p.add_argument("--period", required=True, metavar="PERIOD", help=_period_help())
-    p.add_argument("--seed", type=int, default=0, help="scenario seed (default 0)")
+    p.add_argument("--seed", type=_seed, default=0, help="scenario seed, 0 or more (default 0)")
     p.add_argument("--weather", metavar="FILE", default=None, help="EPW or .mos file (default synthetic)")
     p.add_argument("--scenario", metavar="DIR", default=None,
-                   help="scenario folder to use or make (default OUTPUT/scenario)")
+                   help="scenario folder to use (it must be of this period, seed and weather) or a folder "
+                        "to make it in (default OUTPUT/scenario)")
     p.add_argument("--python", action="store_true",
                    help="run the Python implementation even where a native one exists")
     p.add_argument("--output", "-o", required=True, metavar="DIR",
                    help="folder for metrics.json, timeseries.npz and run.json")
 
 
+def _is_settings_failure(message):
+    # A controller constructor that refuses its settings reaches us through the simulation's
+    # error text; it is still bad input (exit 2), not a failed run.
+    return "SettingsError" in message.split("\n", 1)[0] or "unknown setting" in message.split("\n", 1)[0]
+
+
 def _run_run(args):
-    from ..errors import PyctrlError
-    from .run import run_case
+    from ..errors import PyctrlError, SimulationError
+    from .periods import parse_period
+    from .run import controller_target, ensure_scenario, run_case
+    from .sweep import Case, check_case, check_output_dir
 
     try:
-        m = run_case(args.strategy, args.settings, args.period, args.output, seed=args.seed,
+        parse_period(args.period)
+        _check_weather(args.weather)
+        check_case(Case(args.strategy, args.strategy, None, controller_target(args.strategy, not args.python),
+                        dict(args.settings or {})))
+        out = check_output_dir(args.output)
+        if args.scenario is not None:  # a folder of another seed or period is refused here, not replaced
+            ensure_scenario(args.period, args.seed, args.scenario, args.weather)
+    except PyctrlError as e:
+        return _fail("run", e, EXIT_BAD_INPUT)
+    try:
+        m = run_case(args.strategy, args.settings, args.period, out, seed=args.seed,
                      scenario_dir=args.scenario, weather=args.weather, native=not args.python)
-    except (PyctrlError, FileNotFoundError) as e:
-        print(f"pyctrl neighborhood run: {e}", file=sys.stderr)
-        return 1
+    except SimulationError as e:
+        return _fail("run", e, EXIT_BAD_INPUT if _is_settings_failure(str(e)) else EXIT_FAILED)
+    except PyctrlError as e:
+        return _fail("run", e, EXIT_BAD_INPUT)
+    except OSError as e:
+        return _fail("run", f"cannot write into {out}: {e}", EXIT_FAILED)
     print(json.dumps(m, indent=2))
     return 0
 
 
 def _sweep_configure(p):
+    from .sweep import DEFAULT_RUN_TIMEOUT_S
+
     p.add_argument("--periods", default="winter,summer", metavar="LIST",
                    help="comma-separated periods (default winter,summer)")
     p.add_argument("--strategies", default=None, metavar="LIST",
                    help="comma-separated families (reference, clock_dhw, vgrid_var, mpc12, mpc24) and user "
                         "controllers as package.module:Class (default: all the paper's strategies)")
     p.add_argument("--settings", "-s", type=json_object, default=None, metavar="JSON",
-                   help="settings for the user controllers given in --strategies")
-    p.add_argument("--seed", type=int, default=0, help="scenario seed (default 0)")
+                   help="settings added to every chosen strategy; each name must be one the strategy "
+                        "takes, and not one its family varies (delta_T, N, T_max)")
+    p.add_argument("--seed", type=_seed, default=0, help="scenario seed, 0 or more (default 0)")
     p.add_argument("--weather", metavar="FILE", default=None, help="EPW or .mos file (default synthetic)")
     p.add_argument("--dask", metavar="ADDRESS", default=None,
                    help="run on this Dask distributed scheduler (e.g. tcp://127.0.0.1:8786) "
-                        "instead of a local process pool")
-    p.add_argument("--workers", type=int, default=None, help="local worker processes (default: every core)")
+                        "instead of local worker processes")
+    p.add_argument("--workers", type=_workers, default=None,
+                   help="local worker processes, 1 or more (default: one per core)")
+    p.add_argument("--run-timeout", type=_timeout, default=DEFAULT_RUN_TIMEOUT_S, metavar="S",
+                   help=f"kill a run still going after S seconds and mark it failed; 0 for no limit "
+                        f"(default {DEFAULT_RUN_TIMEOUT_S:g})")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--output", "-o", required=True, metavar="DIR",
                    help="folder of the runs, summary.csv, summary.md and the loss-benefit plots")
 
 
+def _report(rows, out, wall, plots):
+    failed = [r for r in rows if r["status"] not in ("ok", "interrupted")]
+    skipped = [r for r in rows if r["status"] == "interrupted"]
+    text = f"{len(rows) - len(skipped)} runs ({len(failed)} failed) in {wall:.1f} s; summary: {out}/summary.md"
+    if plots is not None:
+        text += f"; plots: {', '.join(str(p) for p in plots) or 'none'}"
+    if skipped:
+        text += f"; {len(skipped)} not run"
+    print(text)
+    for r in rows:
+        if r.get("note") and r["note"] != "not run":
+            print(f"  {r['note'].split(':', 1)[0]}: {r['period']} {r['label']}: {r['note'].split(':', 1)[-1].strip()}")
+    for r in failed:
+        print(f"  FAILED {r['period']} {r['label']}: {r['status']}", file=sys.stderr)
+    return failed
+
+
 def _sweep_run(args):
+    import time
+
     from ..errors import PyctrlError
     from . import sweep
+    from .periods import parse_period
 
+    t0 = time.perf_counter()
     try:
         cases = sweep.select_cases(args.strategies, args.settings)
         periods = [p.strip() for p in args.periods.split(",") if p.strip()]
-        t0 = __import__("time").perf_counter()
+        if not periods:
+            raise sweep.SettingsError(f"--periods {args.periods!r} names no period")
+        for p in periods:
+            parse_period(p)
+        _check_weather(args.weather)
+        for c in cases:
+            sweep.check_case(c)
+        sweep.check_output_dir(args.output)
+    except PyctrlError as e:
+        return _fail("sweep", e, EXIT_BAD_INPUT)
+    try:
         rows = sweep.execute(cases, periods, args.output, seed=args.seed, dask=args.dask, workers=args.workers,
-                             progress=not args.no_progress, weather=args.weather)
-        wall = __import__("time").perf_counter() - t0
-    except (PyctrlError, ValueError, FileNotFoundError) as e:
-        print(f"pyctrl neighborhood sweep: {e}", file=sys.stderr)
-        return 2
-    sweep.write_summary(rows, args.output)
-    plots = sweep.plot(rows, args.output)
-    failed = [r for r in rows if r["status"] != "ok"]
-    print(f"{len(rows)} runs ({len(failed)} failed) in {wall:.1f} s; summary: {args.output}/summary.md; "
-          f"plots: {', '.join(str(p) for p in plots)}")
-    for r in failed:
-        print(f"  FAILED {r['period']} {r['label']}: {r['status']}", file=sys.stderr)
-    return 1 if failed else 0
+                             progress=not args.no_progress, weather=args.weather,
+                             run_timeout=args.run_timeout)
+    except sweep.SweepInterrupted as e:
+        try:
+            sweep.write_summary(e.rows, args.output)
+        except OSError as err:
+            return _fail("sweep", f"stopped by {e}; the summary could not be written: {err}", 128 + e.signum)
+        _report(e.rows, args.output, time.perf_counter() - t0, None)
+        print(f"pyctrl neighborhood sweep: stopped by {sweep._signal_name(e.signum)}; the finished runs are kept, "
+              "run the same command again to do the rest", file=sys.stderr)
+        return 128 + e.signum
+    except PyctrlError as e:  # the folder is in use, a weather file that cannot be read...
+        return _fail("sweep", e, EXIT_BAD_INPUT)
+    except OSError as e:
+        return _fail("sweep", f"cannot write into {args.output}: {e}", EXIT_FAILED)
+    wall = time.perf_counter() - t0
+    try:
+        sweep.write_summary(rows, args.output)
+        plots = sweep.plot(rows, args.output)
+    except OSError as e:
+        return _fail("sweep", f"cannot write the summary into {args.output}: {e}", EXIT_FAILED)
+    failed = _report(rows, args.output, wall, plots)
+    return EXIT_FAILED if failed else 0
 
 
 def _plot_configure(p):
@@ -119,13 +252,31 @@ def _plot_configure(p):
 
 
 def _plot_run(args):
-    from .plots import plot_day
+    from pathlib import Path
 
+    from .plots import plot_day
+    from .run import RUN_FIELDS, check_timeseries
+
+    d = Path(args.run_dir)
+    if not d.is_dir():
+        return _fail("plot-day", f"{d} is not a folder written by `pyctrl neighborhood run`", EXIT_BAD_INPUT)
+    why = check_timeseries(d / "timeseries.npz")
+    if not why:
+        try:
+            record = json.loads((d / "run.json").read_text(encoding="utf-8"))
+            missing = [k for k in ("strategy", "period", "scenario") if k not in record] if isinstance(
+                record, dict) else list(RUN_FIELDS)
+            why = f"run.json lacks {', '.join(missing)}" if missing else ""
+        except FileNotFoundError:
+            why = "run.json is missing"
+        except (OSError, ValueError) as e:
+            why = f"run.json is unreadable ({type(e).__name__})"
+    if why:
+        return _fail("plot-day", f"{d}: {why}; run it again with `pyctrl neighborhood run`", EXIT_BAD_INPUT)
     try:
         print(plot_day(args.run_dir, args.output, day=args.day))
     except (OSError, ValueError, KeyError) as e:
-        print(f"pyctrl neighborhood plot-day: {e}", file=sys.stderr)
-        return 1
+        return _fail("plot-day", e, EXIT_FAILED)
     return 0
 
 
@@ -155,7 +306,9 @@ COMMAND = Command(
     name="neighborhood",
     help="the 33-dwelling neighbourhood case study: scenarios and runs",
     description="Make scenario folders (weather, PV, stochastic occupants) and run the neighbourhood "
-                "plant under a DHW control strategy, writing metrics.json and the time series.",
+                "plant under a DHW control strategy, writing metrics.json and the time series. "
+                "Exit status: 0 ok, 1 a run failed, 2 bad input (before any work), "
+                "130/143 a sweep stopped by SIGINT/SIGTERM.",
     configure=_configure,
     run=_run,
 )

@@ -80,6 +80,9 @@ def plot_day(run_dir, output, day=None, title=None):
     ax[2].set_xlim(0, 24)
     fig.suptitle(title or f"{record['strategy']}, {record['period']}, day {day + 1}")
     fig.tight_layout()
-    fig.savefig(output, dpi=100)
-    plt.close(fig)
+    from .._atomic import savefig
+    try:
+        savefig(fig, output, dpi=100)
+    finally:
+        plt.close(fig)
     return Path(output)

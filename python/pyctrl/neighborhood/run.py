@@ -8,7 +8,18 @@ by the sweep) makes or reuses the scenario, runs ``pyctrl.simulate("neighborhood
 DIR/metrics.json     :func:`pyctrl.neighborhood.metrics.compute` (plus "strategy", "period")
 DIR/timeseries.npz   every column of the result ("names" and "data"), compressed
 DIR/run.json         the exact target, settings, seed, period, sample period, scenario folder
-                     and the harness' counters, enough to repeat the run
+                     and the harness' counters, enough to repeat the run, plus the run's
+                     identity and its key (below); written last, so it marks a finished run
+
+Every file is written atomically (:mod:`pyctrl._atomic`): a run killed at any instant leaves
+either the previous file or the complete new one.
+
+A run's *identity* (:func:`run_identity`) is everything that determines its result: the
+controller target, its settings, the seed, the weather file by the SHA-256 of its content,
+the period's start and stop, the sample period and tolerance, the scenario format and the
+pyctrl version.  Its *key* (:func:`run_key`) is a short hash of it.  :func:`check_run` says
+whether a folder holds a finished run of a given key whose every file passes a check; the
+sweep redoes any run that does not, and says why.
 
 Strategies are short names: :data:`NATIVE` maps those with a C implementation in pyctrl-sim
 (the reference runs as native:dhw_reference unless ``native=False``); every other name is a
@@ -16,54 +27,221 @@ pyctrl target (pyctrl.targets.BUILTINS, entry points, or "module:Class").  A con
 constructor takes a ``scenario`` setting gets the scenario folder (its perfect predictions)
 unless the settings give one.  The plant calls every controller each 60 s.
 """
+import hashlib
 import inspect
 import json
+import os
+import re
 import time
 from pathlib import Path
 
 import numpy as np
 
+from .. import _atomic
+from ..errors import SettingsError
 from . import metrics as _metrics
+from .periods import parse_period
 from .scenario import FORMAT, read_scenario, write_scenario
+from .sweep import METRIC_KEYS
 
 MODEL = "neighborhood"
 SAMPLE_PERIOD_S = 60.0
 #: Strategies with a C implementation in pyctrl-sim, used unless native=False.
 NATIVE = {"reference": "native:dhw_reference"}
+#: Metrics the loss-benefit space is computed from: a finished run has them as finite numbers.
+NUMERIC_METRICS = ("consumption_kwh", "pv_curtailed_kwh", "ohmic_loss_kwh", "max_voltage_v")
+#: Fields a finished run's run.json has.
+RUN_FIELDS = ("key", "identity", "strategy", "target", "settings", "period", "seed", "scenario",
+              "start_time", "stop_time")
+OUTPUTS = ("timeseries.npz", "metrics.json", "run.json")
+
+_hash_cache = {}
 
 
-def _same_scenario(meta, period, seed, weather):
-    want = "synthetic" if weather in (None, "synthetic") else str(Path(weather).resolve())
-    return (meta.get("format") == FORMAT and meta.get("period") == period
-            and meta.get("seed") == int(seed) and meta.get("weather") == want)
+def weather_id(weather):
+    """"synthetic", or "sha256:<hex>" of the weather file's content (what the run depends on,
+    unlike its path).  A missing file is a :class:`SettingsError`."""
+    if weather in (None, "synthetic"):
+        return "synthetic"
+    p = Path(weather)
+    try:
+        st = p.stat()
+        cache_key = (str(p.resolve()), st.st_size, st.st_mtime_ns)
+        if cache_key not in _hash_cache:
+            h = hashlib.sha256()
+            with open(p, "rb") as f:
+                for block in iter(lambda: f.read(1 << 20), b""):
+                    h.update(block)
+            _hash_cache[cache_key] = "sha256:" + h.hexdigest()
+        return _hash_cache[cache_key]
+    except IsADirectoryError:
+        raise SettingsError(f"--weather {weather}: is a folder, not an EPW or .mos file") from None
+    except OSError as e:
+        raise SettingsError(f"--weather {weather}: cannot read it ({e.strerror or e})") from None
+
+
+def controller_target(strategy, native=True):
+    """The pyctrl target a strategy name runs."""
+    if native and strategy in NATIVE:
+        return NATIVE[strategy]
+    return strategy
+
+
+def run_identity(target, settings, period, seed=0, weather=None, native=True, rtol=1e-6,
+                 sample_period=SAMPLE_PERIOD_S):
+    """Everything that determines a run's result, as a JSON-serialisable dict."""
+    from .. import __version__
+
+    p = parse_period(period)
+    return {"target": controller_target(target, native), "settings": dict(settings or {}),
+            "seed": int(seed), "weather": weather_id(weather), "start": p.start, "stop": p.stop,
+            "sample_period": float(sample_period), "rtol": float(rtol), "model": MODEL,
+            "scenario_format": FORMAT, "pyctrl_version": __version__}
+
+
+def run_key(identity):
+    """A 12-hex-digit hash of an identity (stable: canonical JSON)."""
+    try:
+        text = json.dumps(identity, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    except (TypeError, ValueError) as e:
+        raise SettingsError(f"settings cannot be written as JSON: {e}") from None
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:12]
+
+
+def _read_json_object(path):
+    try:
+        value = json.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return None, f"{Path(path).name} is missing"
+    except (OSError, UnicodeDecodeError, ValueError) as e:
+        return None, f"{Path(path).name} is unreadable ({type(e).__name__})"
+    if not isinstance(value, dict):
+        return None, f"{Path(path).name} is not a JSON object"
+    return value, ""
+
+
+def _finite_number(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
+
+
+def check_metrics(metrics):
+    """"" when ``metrics`` (a dict) has every key a sweep reads, else what is wrong."""
+    missing = [k for k in METRIC_KEYS if k not in metrics]
+    if missing:
+        return f"metrics.json lacks {', '.join(missing)}"
+    bad = [k for k in NUMERIC_METRICS if not _finite_number(metrics[k])]
+    if bad:
+        return f"metrics.json has no number for {', '.join(bad)}"
+    return ""
+
+
+def check_timeseries(path):
+    """"" when ``path`` is a readable timeseries.npz with consistent arrays, else what is wrong."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            if "names" not in z.files or "data" not in z.files:
+                return "timeseries.npz lacks the arrays 'names' and 'data'"
+            names, data = z["names"], z["data"]  # reading them checks every CRC
+    except FileNotFoundError:
+        return "timeseries.npz is missing"
+    except Exception as e:  # zipfile, OSError, ValueError, EOFError...: all mean a broken file
+        return f"timeseries.npz is unreadable ({type(e).__name__})"
+    if data.ndim != 2 or data.shape[1] != len(names) or len(names) == 0 or data.shape[0] == 0:
+        return f"timeseries.npz holds data of shape {data.shape} for {len(names)} names"
+    if str(names[0]) != "time":
+        return "timeseries.npz does not start with a time column"
+    return ""
+
+
+def check_run(directory, key=None):
+    """Whether ``directory`` holds a finished run (of ``key``, if given): ("", record, metrics)
+    when it does, else (reason, None, None) with a short reason such as "metrics.json is missing".
+    """
+    d = Path(directory)
+    if not d.is_dir():
+        return "not run yet", None, None
+    record, why = _read_json_object(d / "run.json")
+    if record is None:
+        return why, None, None
+    missing = [f for f in RUN_FIELDS if f not in record]
+    if missing:
+        return f"run.json lacks {', '.join(missing)}", None, None
+    if key is not None and record["key"] != key:
+        return f"run.json is of another run (key {record['key']}, expected {key})", None, None
+    metrics, why = _read_json_object(d / "metrics.json")
+    if metrics is None:
+        return why, None, None
+    why = check_metrics(metrics) or check_timeseries(d / "timeseries.npz")
+    if why:
+        return why, None, None
+    return "", record, metrics
+
+
+# --------------------------------------------------------------------------- scenarios
+
+def _want_weather(weather):
+    return "synthetic" if weather in (None, "synthetic") else str(Path(weather).resolve())
+
+
+def _scenario_mismatch(meta, period, seed, weather):
+    """What differs between a scenario's meta and the asked (period, seed, weather), or ""."""
+    p = parse_period(period)
+    have, want = [], []
+    if meta.get("format") != FORMAT:
+        have.append(f"format {meta.get('format')!r}")
+        want.append(f"format {FORMAT}")
+    if meta.get("seed") != int(seed):
+        have.append(f"seed {meta.get('seed')!r}")
+        want.append(f"seed {int(seed)}")
+    if (meta.get("start"), meta.get("stop")) != (p.start, p.stop):
+        have.append(f"period {meta.get('period')!r}")
+        want.append(f"period {period!r}")
+    if meta.get("weather") != _want_weather(weather):
+        have.append(f"weather {meta.get('weather')!r}")
+        want.append(f"weather {_want_weather(weather)!r}")
+    if not have:
+        return ""
+    return f"it holds {', '.join(have)}; this run asks for {', '.join(want)}"
 
 
 def _slug(period, seed, weather):
-    import re
-
-    stem = "synthetic" if weather in (None, "synthetic") else Path(weather).stem
+    wid = weather_id(weather)
+    stem = "synthetic" if wid == "synthetic" else f"{Path(weather).stem}_{wid[7:15]}"
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{period}_seed{int(seed)}_{stem}")
+
+
+def _read_meta(folder):
+    meta, why = _read_json_object(folder / "scenario.json")
+    if meta is not None and not (folder / "profiles.csv").is_file():
+        return None, "profiles.csv is missing"
+    return meta, why
 
 
 def ensure_scenario(period, seed, directory, weather=None):
     """The scenario folder for (period, seed, weather), made if needed; returns it as a Path.
 
-    ``directory`` is used as is when it already holds exactly that scenario (e.g. one written
-    by ``pyctrl neighborhood scenario``); otherwise it is a folder of scenarios and the
-    scenario lives in ``directory/<period>_seed<seed>_<weather>`` (reused when present), so
-    scenarios of several periods can share one parent.
+    When ``directory`` holds a scenario.json it is a scenario folder (e.g. written by
+    ``pyctrl neighborhood scenario``): it is used if it is that scenario, and a
+    :class:`SettingsError` says what differs otherwise.  Else it is a folder of scenarios and
+    the scenario lives in ``directory/<period>_seed<seed>_<weather>`` (reused when it matches,
+    rewritten when not), so scenarios of several periods and seeds can share one parent.  A
+    weather file's folder name carries a hash of its content: an edited file makes a new one.
     """
     d = Path(directory)
-    for candidate in (d, d / _slug(period, seed, weather)):
-        meta_path = candidate / "scenario.json"
-        if meta_path.is_file() and (candidate / "profiles.csv").is_file():
-            try:
-                meta = json.loads(meta_path.read_text(encoding="utf-8"))
-            except json.JSONDecodeError:
-                continue
-            if _same_scenario(meta, period, seed, weather):
-                return candidate
+    if (d / "scenario.json").exists():
+        meta, why = _read_meta(d)
+        if meta is None:
+            raise SettingsError(f"scenario folder {d}: {why}; make it again with "
+                                "`pyctrl neighborhood scenario` or give another folder")
+        diff = _scenario_mismatch(meta, period, seed, weather)
+        if diff:
+            raise SettingsError(f"scenario folder {d} is not the scenario of this run: {diff}; "
+                                "give matching --period/--seed/--weather, or another folder")
+        return d
     target = d / _slug(period, seed, weather)
+    meta, _ = _read_meta(target)
+    if meta is not None and not _scenario_mismatch(meta, period, seed, weather):
+        return target
     write_scenario(target, period, seed, weather)
     return target
 
@@ -83,15 +261,10 @@ def _wants_scenario(target):
         return False
 
 
-def controller_target(strategy, native=True):
-    """The pyctrl target a strategy name runs."""
-    if native and strategy in NATIVE:
-        return NATIVE[strategy]
-    return strategy
-
+# --------------------------------------------------------------------------- one run
 
 def run_case(target, settings, period, directory, seed=0, scenario_dir=None, weather=None,
-             native=True, rtol=1e-6, sample_period=SAMPLE_PERIOD_S):
+             native=True, rtol=1e-6, sample_period=SAMPLE_PERIOD_S, identity=None):
     """Run ``target`` on the neighbourhood for ``period`` and write DIR; returns the metrics dict.
 
     Parameters
@@ -112,20 +285,27 @@ def run_case(target, settings, period, directory, seed=0, scenario_dir=None, wea
         EPW or .mos file; None for the synthetic year.
     native : bool
         Use the C implementation of strategies listed in :data:`NATIVE`.
+    identity : dict, optional
+        The run's :func:`run_identity` when the caller has it already.
     """
     from ..simulate import simulate
 
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
+    if identity is None:
+        identity = run_identity(target, settings, period, seed, weather, native, rtol, sample_period)
+    key = run_key(identity)
     scen_dir = ensure_scenario(period, seed, scenario_dir or out / "scenario", weather)
     scenario = read_scenario(scen_dir)
     meta = scenario.meta
     resolved = controller_target(target, native)
     settings = dict(settings or {})
     if not resolved.startswith("native:") and "scenario" not in settings and _wants_scenario(resolved):
+        # Derived from the scenario, which the identity already fixes: not part of the key.
         settings["scenario"] = str(scen_dir.resolve())
-    record = {"strategy": target, "target": resolved, "settings": settings, "period": period,
-              "seed": int(seed), "scenario": str(scen_dir.resolve()), "start_time": meta["start"],
+    record = {"key": key, "identity": identity, "strategy": target, "target": resolved,
+              "settings": settings, "period": period, "seed": int(seed),
+              "scenario": str(scen_dir.resolve()), "start_time": meta["start"],
               "stop_time": meta["stop"], "sample_period": float(sample_period), "rtol": rtol,
               "model": MODEL}
     t0 = time.perf_counter()
@@ -135,15 +315,25 @@ def run_case(target, settings, period, directory, seed=0, scenario_dir=None, wea
     m = _metrics.compute(result, scenario, wall_s=wall)
     m.update({"strategy": target, "period": period, "seed": int(seed)})
     record["stats"] = result.stats
-    np.savez_compressed(out / "timeseries.npz", names=np.array(result.names), data=result.data)
-    (out / "metrics.json").write_text(json.dumps(m, indent=2) + "\n", encoding="utf-8")
-    (out / "run.json").write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
+    # run.json last: it is what marks the folder as a finished run of this key.
+    _atomic.save_npz(out / "timeseries.npz", names=np.array(result.names), data=result.data)
+    _atomic.write_json(out / "metrics.json", m)
+    _atomic.write_json(out / "run.json", record)
+    try:
+        os.unlink(out / "error.json")  # a failure of an earlier attempt no longer holds
+    except FileNotFoundError:
+        pass
     return m
 
 
 def load_timeseries(directory):
-    """Read DIR/timeseries.npz back as a pyctrl Result."""
+    """Read DIR/timeseries.npz back as a pyctrl Result; a missing or broken file is a ValueError
+    naming it."""
     from ..simulate import Result
 
-    with np.load(Path(directory) / "timeseries.npz") as z:
+    path = Path(directory) / "timeseries.npz"
+    why = check_timeseries(path)
+    if why:
+        raise ValueError(f"{directory}: {why}; run it again with `pyctrl neighborhood run`")
+    with np.load(path, allow_pickle=False) as z:
         return Result([str(x) for x in z["names"]], z["data"])

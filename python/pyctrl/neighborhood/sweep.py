@@ -2,16 +2,30 @@
 """The case study's sweep: every control strategy in both periods, and where each lands
 in the loss-benefit space.
 
-A sweep is a list of :class:`Case` (a strategy with its settings) times a
-list of periods.  Each run writes its own directory
-``OUT/<period>/<slug>/`` (metrics.json, time series, run.json with the exact
-settings and seed); a run whose metrics.json exists is not redone, so a sweep
-is resumable, and a run that fails writes error.json and does not stop the
-others.  Runs go to a local process pool (every core) or, with ``dask``, to
-a Dask distributed cluster.
+A sweep is a list of :class:`Case` (a strategy with its settings) times a list of periods.
+Each run writes its own folder ``OUT/<period>/<label>-<key>/`` (metrics.json,
+timeseries.npz, run.json), where ``key`` hashes everything that determines the result
+(:func:`pyctrl.neighborhood.run.run_identity`: target, settings, seed, weather content,
+period, scenario format, pyctrl version).  A run is reused only when its folder holds that
+key and every file passes :func:`pyctrl.neighborhood.run.check_run`; any other run is
+(re)done, and its row's ``note`` says why.  So a sweep is resumable, and changing the seed,
+the weather or a setting never reuses a result that it does not describe.
 
-The loss-benefit space (the paper's figures 6 and 7), per period, against the
-reference run R of that period::
+Isolation: every run is a process of its own (``python -c`` running :func:`_worker_main`,
+in its own session), so that a segfault, ``os._exit``, an out-of-memory kill or a kill of
+one worker marks only that run failed, in its error.json (exit code or signal, target, and
+the Python stack that faulthandler printed), while the others go on.  A run longer than
+``run_timeout`` is killed and marked so.  Workers die with the sweep (PR_SET_PDEATHSIG on
+Linux, and a thread that watches the parent pid).  ``OUT/.sweep.lock``, an flock that the
+kernel releases however the sweep ends, refuses a second sweep on the same folder.
+SIGINT or SIGTERM stop a sweep within a fraction of a second: the workers are killed, the
+finished runs are kept and :class:`SweepInterrupted` carries their rows; a second signal
+ends the process at once.  With ``dask``, each Dask task starts the same isolated worker on
+its Dask worker's machine, so a crash there is kept to its run as well.
+
+The loss-benefit space (the paper's figures 6 and 7), per period, against the reference
+run R of that period (the built-in reference strategy, whatever other case is labelled
+"Reference")::
 
     x = (E_use - E_use(R)) / E_use(R)              relative increase of electricity use
     y = (E_loss(R) - E_loss) / E_use(R)            relative reduction of losses
@@ -23,21 +37,50 @@ quantity, the reference's use, so y - x is the net saving as a fraction of
 it and the diagonal y = x is the status quo: a strategy above it saves more
 than it spends.
 """
+import contextlib
 import json
 import math
 import os
 import re
+import signal
+import subprocess
+import sys
 import time
 import traceback
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-#: Metric keys every run reports (the neighbourhood's metrics JSON).
+from .. import _atomic
+from ..errors import PyctrlError, SettingsError, TargetError
+
+#: Metric keys every run reports (the neighbourhood's metrics JSON); a finished run has them all.
 METRIC_KEYS = ("consumption_kwh", "hp_kwh", "household_kwh", "pv_produced_kwh", "pv_curtailed_kwh",
                "ohmic_loss_kwh", "self_consumption", "dhw_cold_draws", "zone_deficit_kh", "max_voltage_v",
                "inverter_trips", "wall_s")
-
 PERIODS = ("winter", "summer")
+#: Default per-run time limit (s): a 3-day run takes 2-10 s on one core, a simulated year
+#: a few minutes, so only a hung controller reaches it.
+DEFAULT_RUN_TIMEOUT_S = 1800.0
+#: Targets that are the built-in reference strategy, the one every run is normalised against.
+REFERENCE_TARGETS = ("reference", "native:dhw_reference", "pyctrl.controllers.reference:Reference")
+LOCK_NAME = ".sweep.lock"
+#: Exit status of a worker whose run failed with a Python error it wrote to error.json.
+_EXIT_RUN_FAILED = 3
+#: Exit status of a worker that found its parent gone.
+_EXIT_ORPHAN = 4
+
+
+class SweepBusy(PyctrlError, RuntimeError):
+    """Another sweep holds the output folder."""
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """A sweep stopped by SIGINT or SIGTERM; ``rows`` holds every run that finished (and those
+    that did not, with status "interrupted"), ``signum`` the signal."""
+
+    def __init__(self, rows, signum):
+        super().__init__(f"sweep stopped by {signal.Signals(signum).name}")
+        self.rows, self.signum = rows, signum
 
 
 @dataclass(frozen=True)
@@ -61,6 +104,11 @@ class Case:
     def slug(self):
         return re.sub(r"[^A-Za-z0-9_.-]+", "_", self.label).strip("_")
 
+    @property
+    def is_reference(self):
+        """Whether this case is the built-in reference (by its target, never by its label)."""
+        return self.target in REFERENCE_TARGETS
+
 
 def default_cases(delta_ts=(2, 4, 6, 8, 10), ks=(0, 2, 4, 6, 8)):
     """The paper's strategies: the reference, Clock_DHW and VGrid_var at each delta T
@@ -76,129 +124,613 @@ def default_cases(delta_ts=(2, 4, 6, 8, 10), ks=(0, 2, 4, 6, 8)):
     return cases
 
 
+def _python_class(target):
+    """The Python object a case's target runs (the native reference: its Python twin)."""
+    from ..targets import BUILTINS, resolve
+
+    if target in REFERENCE_TARGETS:
+        target = BUILTINS["reference"]
+    return resolve(target)
+
+
+def _accepted_settings(obj):
+    """The setting names ``obj`` takes, or None when it takes any (``**kwargs`` and no SETTINGS)."""
+    import inspect
+
+    declared = getattr(obj, "SETTINGS", None)
+    if declared is not None:
+        return tuple(declared)
+    try:
+        params = inspect.signature(obj).parameters.values()
+    except (TypeError, ValueError):
+        return None
+    if any(p.kind is p.VAR_KEYWORD for p in params):
+        return None
+    return tuple(p.name for p in params if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY))
+
+
+def check_case(case):
+    """Resolve a case's target and check its setting names, before any work: a
+    :class:`TargetError` or :class:`SettingsError` naming the case otherwise."""
+    from ..targets import RESERVED_SETTINGS
+
+    try:
+        obj = _python_class(case.target)
+    except TargetError as e:
+        raise TargetError(f"strategy {case.label!r}: {e}") from None
+    except Exception as e:  # the module exists but importing it failed
+        raise TargetError(f"strategy {case.label!r}: importing {case.target!r} failed: "
+                          f"{type(e).__name__}: {e}") from None
+    known = _accepted_settings(obj)
+    if known is None:
+        return
+    unknown = sorted(k for k in case.settings if k not in known and k not in RESERVED_SETTINGS)
+    if unknown:
+        raise SettingsError(f"strategy {case.label!r} ({case.target}) has no setting "
+                            f"{', '.join(map(repr, unknown))}; it takes: {', '.join(known) or 'none'}")
+
+
 def select_cases(spec, extra_settings=None):
     """Cases from a comma-separated list of families (reference, clock_dhw, vgrid_var, mpc12,
-    mpc24) and user targets ("module:Class"); None means all the default cases."""
+    mpc24) and user targets ("module:Class"); None means all the default cases.
+
+    ``extra_settings`` apply to every chosen case: merged into a family's own settings (a key
+    the family varies itself, such as Clock_DHW's delta_T, is refused), and checked against
+    what each controller takes, so a misspelt name is an error here rather than being lost.
+    A user case is labelled by its class name, or by its whole target when another case has
+    that label.  A case given twice is run once.
+    """
+    extra = dict(extra_settings or {})
     cases = default_cases()
-    if not spec:
-        return cases
-    families = {c.strategy.lower(): c.strategy for c in cases}
-    chosen = []
-    for item in (s.strip() for s in spec.split(",")):
-        if not item:
-            continue
-        if item.lower() in families:
-            chosen += [c for c in cases if c.strategy == families[item.lower()]]
-        elif ":" in item:
-            name = item.rsplit(":", 1)[1]
-            chosen.append(Case(name, name, None, item, dict(extra_settings or {})))
-        else:
-            raise ValueError(f"unknown strategy {item!r}; known: {', '.join(sorted(families))}, "
-                             "or a user controller as module:Class")
-    return chosen
+    if spec is None:
+        chosen = cases
+    else:
+        families = {c.strategy.lower(): c.strategy for c in cases}
+        chosen = []
+        items = [s.strip() for s in str(spec).split(",")]
+        if not any(items):
+            raise SettingsError(f"--strategies {spec!r} names no strategy; known: "
+                                f"{', '.join(sorted(families))}, or a user controller as module:Class")
+        for item in items:
+            if not item:
+                continue
+            if item.lower() in families:
+                chosen += [c for c in cases if c.strategy == families[item.lower()]]
+            elif ":" in item:
+                name = item.rsplit(":", 1)[1]
+                chosen.append(Case(name, name, None, item, {}))
+            else:
+                raise SettingsError(f"unknown strategy {item!r}; known: {', '.join(sorted(families))}, "
+                                    "or a user controller as module:Class")
+    if extra:
+        merged = []
+        for c in chosen:
+            clash = sorted(k for k in extra if k in c.settings)
+            if clash:
+                raise SettingsError(f"--settings sets {', '.join(map(repr, clash))}, which the "
+                                    f"{c.strategy} family varies itself ({c.label}); leave it out, or run "
+                                    "that case alone with `pyctrl neighborhood run`")
+            merged.append(Case(c.strategy, c.label, c.number, c.target, {**c.settings, **extra}))
+        chosen = merged
+    unique = []
+    for c in chosen:
+        if not any(c.target == u.target and c.settings == u.settings and c.label == u.label for u in unique):
+            unique.append(c)
+    # A user's class must not pass for a built-in family (nor for the reference): where its
+    # name is taken, it goes by its whole target.
+    labels = [c.label for c in unique]
+    families = {c.strategy for c in cases}
+    return [c if ":" not in c.target or (labels.count(c.label) == 1 and c.strategy not in families)
+            else Case(c.target, c.target, c.number, c.target, c.settings) for c in unique]
 
 
 # --------------------------------------------------------------------------- one run
 
-def run_dir(out, period, case):
-    return Path(out) / period / case.slug
-
-
-def run_one(case, period, out, seed, scenario_dir, weather=None):
-    """Run one case (in a worker process).  Returns its summary row; never raises."""
+def run_identity(case, period, seed=0, weather=None):
+    """The identity (:func:`pyctrl.neighborhood.run.run_identity`) of ``case`` in ``period``."""
     from . import run as nbh_run
-    directory = run_dir(out, period, case)
+
+    return nbh_run.run_identity(case.target, case.settings, period, seed, weather)
+
+
+def run_dir(out, period, case, seed=0, weather=None, key=None):
+    """``OUT/<period>/<label>-<key>``: the folder of ``case``'s run in ``period``."""
+    from . import run as nbh_run
+
+    if key is None:
+        key = nbh_run.run_key(run_identity(case, period, seed, weather))
+    return Path(out) / re.sub(r"[^A-Za-z0-9_.:-]+", "_", period) / f"{case.slug}-{key}"
+
+
+def _base_row(case, period):
+    return {"strategy": case.strategy, "period": period, "label": case.label, "number": case.number,
+            "target": case.target, "reference": case.is_reference, "note": ""}
+
+
+def _error_text(e):
+    return "".join(traceback.format_exception_only(type(e), e)).strip()
+
+
+def run_one(case, period, out, seed, scenario_dir, weather=None, key=None):
+    """Run one case (in a worker process).  Returns its summary row; never raises but for a
+    KeyboardInterrupt.  A failure writes error.json in the run's folder."""
+    from . import run as nbh_run
+    if isinstance(case, dict):
+        case = Case(**case)
+    identity = run_identity(case, period, seed, weather)
+    key = key or nbh_run.run_key(identity)
+    directory = run_dir(out, period, case, key=key)
     directory.mkdir(parents=True, exist_ok=True)
-    row = {"strategy": case.strategy, "period": period, "label": case.label, "number": case.number}
+    _atomic.remove_temporaries(directory)
+    row = _base_row(case, period)
+    row.update({"key": key, "dir": str(directory)})
     t0 = time.perf_counter()
     try:
         metrics = nbh_run.run_case(case.target, case.settings, period, directory, seed=seed,
-                                   scenario_dir=scenario_dir, weather=weather)
+                                   scenario_dir=scenario_dir, weather=weather, identity=identity)
         row.update({k: metrics.get(k) for k in METRIC_KEYS})
         row["status"] = "ok"
     except BaseException as e:  # a failed run must not take the others down
         if isinstance(e, KeyboardInterrupt):
             raise
-        text = "".join(traceback.format_exception_only(type(e), e)).strip()
-        (directory / "error.json").write_text(json.dumps(
-            {"error": text, "traceback": traceback.format_exc(), "case": asdict(case), "period": period,
-             "seed": seed}, indent=2))
+        text = _error_text(e)
+        _atomic.write_json(directory / "error.json", {
+            "error": text, "traceback": traceback.format_exc(), "case": asdict(case), "target": case.target,
+            "period": period, "seed": seed, "key": key, "pid": os.getpid()})
         row["status"] = text.replace("\n", " ")[:500]
     row["wall_s"] = row.get("wall_s") or time.perf_counter() - t0
     return row
 
 
-def completed_row(case, period, out):
-    """The summary row of a run already completed in ``out``, or None."""
-    path = run_dir(out, period, case) / "metrics.json"
-    if not path.is_file():
-        return None
-    try:
-        metrics = json.loads(path.read_text())
-    except (OSError, ValueError):
-        return None
-    row = {"strategy": case.strategy, "period": period, "label": case.label, "number": case.number}
-    row.update({k: metrics.get(k) for k in METRIC_KEYS})
-    row["status"] = "ok"
+def completed_row(case, period, out, seed=0, weather=None, key=None):
+    """The summary row of a run already completed in ``out`` (its key matches and every file
+    passes the check), or None."""
+    row, _ = _completed(case, period, out, seed, weather, key)
     return row
+
+
+def _completed(case, period, out, seed, weather, key):
+    from . import run as nbh_run
+
+    d = run_dir(out, period, case, seed, weather, key)
+    why, record, metrics = nbh_run.check_run(d, key or d.name.rsplit("-", 1)[1])
+    if why:
+        return None, why
+    row = _base_row(case, period)
+    row.update({k: metrics.get(k) for k in METRIC_KEYS})
+    row.update({"status": "ok", "key": record["key"], "dir": str(d)})
+    return row, ""
+
+
+def _identity_change(old, new):
+    """"seed 0 -> 7, weather synthetic -> sha256:1a2b3c4d..." between two identities."""
+    parts = []
+    for k in new:
+        if old.get(k) != new[k]:
+            a, b = old.get(k), new[k]
+            short = (lambda v: v[:15] + "..." if isinstance(v, str) and v.startswith("sha256:") else v)
+            parts.append(f"{k} {short(a)} -> {short(b)}")
+    return ", ".join(parts)
+
+
+def _why_redone(d, why, identity):
+    """The note of a run that is not done: "" for a run never tried, else why it is (re)done."""
+    import glob
+
+    if d.is_dir():
+        err, _ = _read_json(d / "error.json")
+        if err is not None and why == "run.json is missing":
+            return f"retried: the previous attempt failed ({str(err.get('error', '?'))[:200]})"
+        if why != "not run yet" and any(p.name in ("run.json", "metrics.json", "timeseries.npz")
+                                        for p in d.iterdir()):
+            return f"redone: {why}"
+    # Another folder of the same label with another key: say what changed.
+    if d.parent.is_dir():
+        for sib in sorted(d.parent.glob(glob.escape(d.name.rsplit("-", 1)[0]) + "-*")):
+            rec, _ = _read_json(sib / "run.json")
+            if sib != d and rec is not None and isinstance(rec.get("identity"), dict):
+                return f"new run: {_identity_change(rec['identity'], identity)}"
+    return ""
+
+
+def _read_json(path):
+    try:
+        v = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None, "unreadable"
+    return (v, "") if isinstance(v, dict) else (None, "not an object")
+
+
+# --------------------------------------------------------------------------- the lock
+
+class _Lock:
+    """``OUT/.sweep.lock``: an exclusive flock, so a second sweep on the folder is refused.
+
+    The kernel drops an flock when its holder dies in any way (also kill -9), so a lock
+    file left by a dead sweep does not block: its pid is only read for the message.
+    """
+
+    def __init__(self, out):
+        self.path = Path(out) / LOCK_NAME
+        self.fd = None
+
+    def __enter__(self):
+        import fcntl
+
+        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            try:
+                holder = os.read(fd, 200).decode("utf-8", "replace").split()
+            finally:
+                os.close(fd)
+            who = f"pid {holder[0]}" if holder else "another process"
+            raise SweepBusy(f"output folder {self.path.parent} is in use by another sweep ({who}, lock "
+                            f"{self.path}); wait for it to end or stop it, or give another --output") from None
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()} {time.strftime('%Y-%m-%dT%H:%M:%S')}\n".encode())
+        self.fd = fd
+        return self
+
+    def __exit__(self, *exc):
+        if self.fd is not None:
+            with contextlib.suppress(OSError):
+                os.ftruncate(self.fd, 0)
+            os.close(self.fd)  # releases the flock; the file stays, empty, for the next sweep
+            self.fd = None
+
+
+# --------------------------------------------------------------------------- workers
+
+_WORKER_CODE = "from pyctrl.neighborhood.sweep import _worker_main; _worker_main()"
+
+
+def _die_with_parent(parent_pid, pdeathsig):
+    """End this worker when the sweep that started it ends, however it ends."""
+    import threading
+
+    if pdeathsig and sys.platform.startswith("linux"):
+        import ctypes
+        try:  # PR_SET_PDEATHSIG = 1: the kernel sends SIGKILL when the parent thread ends
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent_pid:  # the parent died before prctl took effect
+        os._exit(_EXIT_ORPHAN)
+
+    def watch():  # elsewhere (and as a second line): poll the parent pid
+        while True:
+            time.sleep(0.5)
+            if os.getppid() != parent_pid:
+                os._exit(_EXIT_ORPHAN)
+
+    threading.Thread(target=watch, name="pyctrl.sweep.parent-watch", daemon=True).start()
+
+
+def _worker_main():
+    """Entry of a worker process: argv[1] is the run's spec as JSON."""
+    import faulthandler
+
+    spec = json.loads(sys.argv[1])
+    _die_with_parent(spec["parent_pid"], spec["pdeathsig"])
+    d = Path(spec["dir"])
+    d.mkdir(parents=True, exist_ok=True)
+    # A crash in C (or a fatal signal) prints the Python stack of every thread there: the
+    # sweep puts it into error.json as the place where the run died.
+    crash = open(d / "crash.log", "w")
+    faulthandler.enable(crash, all_threads=True)
+    for signum in (signal.SIGTERM, signal.SIGUSR1):
+        with contextlib.suppress(RuntimeError, ValueError):
+            faulthandler.register(signum, crash, all_threads=True, chain=True)
+    try:
+        row = run_one(Case(**spec["case"]), spec["period"], spec["out"], spec["seed"], spec["scenario"],
+                      spec["weather"], spec["key"])
+    except KeyboardInterrupt:
+        os._exit(128 + signal.SIGINT)
+    faulthandler.disable()
+    crash.close()
+    with contextlib.suppress(OSError):
+        os.unlink(d / "crash.log")
+    sys.stdout.flush()
+    sys.exit(0 if row["status"] == "ok" else _EXIT_RUN_FAILED)
+
+
+def _signal_name(n):
+    try:
+        return signal.Signals(n).name
+    except ValueError:
+        return f"signal {n}"
+
+
+_SIGNAL_HINT = {
+    signal.SIGSEGV: "the controller or the simulation crashed (segmentation fault)",
+    signal.SIGBUS: "the controller or the simulation crashed (bus error)",
+    signal.SIGABRT: "the controller or the simulation aborted",
+    signal.SIGFPE: "the controller or the simulation crashed (arithmetic fault)",
+    signal.SIGKILL: "killed from outside, or by the kernel's out-of-memory killer",
+    signal.SIGTERM: "terminated from outside",
+}
+
+
+class _Worker:
+    """One run in a process of its own."""
+
+    def __init__(self, spec, timeout, pdeathsig=True):
+        self.spec = dict(spec, parent_pid=os.getpid(), pdeathsig=pdeathsig)
+        self.timeout = timeout
+        env = dict(os.environ)
+        # The worker imports what this process can: its sys.path ('' is the current folder).
+        paths = [p or os.getcwd() for p in sys.path]
+        env["PYTHONPATH"] = os.pathsep.join(dict.fromkeys(paths))
+        d = Path(spec["dir"])
+        d.mkdir(parents=True, exist_ok=True)
+        _atomic.remove_temporaries(d)
+        self.t0 = time.monotonic()
+        self.timed_out = False
+        # Own session: a Ctrl-C in the terminal reaches the sweep only, which stops the workers
+        # itself; killpg then also ends anything a controller started.
+        self.proc = subprocess.Popen([sys.executable, "-c", _WORKER_CODE, json.dumps(self.spec)], env=env,
+                                     stdin=subprocess.DEVNULL, close_fds=True, start_new_session=True)
+
+    def poll(self):
+        rc = self.proc.poll()
+        if rc is None and self.timeout and time.monotonic() - self.t0 > self.timeout:
+            self.timed_out = True
+            self.kill()
+            rc = self.proc.wait()
+        return rc
+
+    def kill(self):
+        with contextlib.suppress(ProcessLookupError, PermissionError):
+            os.killpg(self.proc.pid, signal.SIGKILL)
+        with contextlib.suppress(ProcessLookupError):
+            self.proc.kill()
+
+    def row(self, rc):
+        """The summary row once the worker has ended with status ``rc``."""
+        from . import run as nbh_run
+
+        spec = self.spec
+        case = Case(**spec["case"])
+        d = Path(spec["dir"])
+        row = _base_row(case, spec["period"])
+        row.update({"key": spec["key"], "dir": str(d), "note": spec.get("note", "")})
+        why, record, metrics = nbh_run.check_run(d, spec["key"])
+        if rc == 0 and not why:
+            row.update({k: metrics.get(k) for k in METRIC_KEYS})
+            row["status"] = "ok"
+            self._drop_crash_log(d)
+            return row
+        if rc == _EXIT_RUN_FAILED:
+            err, _ = _read_json(d / "error.json")
+            if err is not None and err.get("pid") == self.proc.pid:
+                row["status"] = str(err.get("error", "failed")).replace("\n", " ")[:500]
+                self._drop_crash_log(d)
+                return row
+        wall = time.monotonic() - self.t0
+        if self.timed_out:
+            text = f"timed out: still running after {self.timeout:g} s (--run-timeout), killed"
+            extra = {"timeout_s": self.timeout}
+        elif rc < 0:
+            text = f"worker killed by {_signal_name(-rc)}: {_SIGNAL_HINT.get(-rc, 'a fatal signal')}"
+            extra = {"signal": _signal_name(-rc)}
+        elif rc == 0:
+            text = f"worker exited with code 0 before finishing ({why}): did the controller call os._exit?"
+            extra = {"exit_code": rc}
+        else:
+            text = f"worker exited with code {rc} before finishing: did the controller call os._exit or exit?"
+            extra = {"exit_code": rc}
+        where = ""
+        with contextlib.suppress(OSError):
+            where = (d / "crash.log").read_text(errors="replace").strip()
+        text = f"{case.target}: {text}"
+        _atomic.write_json(d / "error.json", {
+            "error": text, **extra, "target": case.target, "case": asdict(case), "period": spec["period"],
+            "seed": spec["seed"], "key": spec["key"], "dir": str(d), "pid": self.proc.pid,
+            "wall_s": wall, "where": where or None})
+        self._drop_crash_log(d)
+        row["status"] = text
+        return row
+
+    @staticmethod
+    def _drop_crash_log(d):
+        with contextlib.suppress(OSError):
+            os.unlink(d / "crash.log")
+
+
+def run_isolated(spec, timeout=DEFAULT_RUN_TIMEOUT_S, pdeathsig=False):
+    """Run one spec in a worker process, wait for it and return its row (the Dask task)."""
+    w = _Worker(spec, timeout, pdeathsig=pdeathsig)
+    try:
+        while True:
+            rc = w.poll()
+            if rc is not None:
+                return w.row(rc)
+            time.sleep(0.1)
+    finally:
+        if w.proc.poll() is None:  # cancelled, or this process is going away
+            w.kill()
 
 
 # --------------------------------------------------------------------------- the sweep
 
-def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True, weather=None):
+class _Stop:
+    """SIGINT/SIGTERM while a sweep runs: the first asks it to stop, the second ends it at once."""
+
+    def __init__(self):
+        self.signum = None
+        self.workers = []
+        self.preparing = True
+        self._old = {}
+
+    def __enter__(self):
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            for s in (signal.SIGINT, signal.SIGTERM):
+                self._old[s] = signal.signal(s, self._handle)
+        return self
+
+    def __exit__(self, *exc):
+        for s, h in self._old.items():
+            signal.signal(s, h)
+
+    def _handle(self, signum, frame):
+        if self.signum is not None:  # second signal: stop hard
+            for w in list(self.workers):
+                w.kill()
+            os._exit(128 + signum)
+        self.signum = signum
+        print(f"\npyctrl neighborhood sweep: {_signal_name(signum)}: stopping; finished runs are kept "
+              "(send it again to stop at once)", file=sys.stderr, flush=True)
+        if self.preparing:  # building scenarios: nothing to keep yet, leave the Python code now
+            raise SweepInterrupted([], signum)
+
+
+def check_output_dir(out):
+    """Make the output folder, or a :class:`SettingsError` naming why it cannot be one."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise SettingsError(f"output {out} is a file, not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with _atomic.replacing(out / ".write-test", "w") as f:
+            f.write("")
+        os.unlink(out / ".write-test")
+    except OSError as e:
+        raise SettingsError(f"output folder {out} cannot be written: {e.strerror or e}") from None
+    return out
+
+
+def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True, weather=None,
+            run_timeout=DEFAULT_RUN_TIMEOUT_S):
     """Run every (case, period) not yet done in ``out``; return all summary rows.
 
     dask : address of a Dask scheduler ("tcp://127.0.0.1:8786"), a distributed.Client,
-           or None for a local process pool with ``workers`` processes (default: every core).
+           or None for local worker processes, ``workers`` at a time (default: every core).
+    run_timeout : seconds one run may take before it is killed and marked failed (None or 0:
+           no limit).
+
+    Raises :class:`SweepBusy` when another sweep holds ``out``, :class:`SweepInterrupted`
+    (with the rows) on SIGINT or SIGTERM.
     """
     from . import run as nbh_run
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    # Scenarios first, once per period, so that workers only read them.
-    scenarios = {p: nbh_run.ensure_scenario(p, seed, out / "scenarios", weather) for p in periods}
-    rows, todo = [], []
-    for period in periods:
-        for case in cases:
-            done = completed_row(case, period, out)
-            (rows if done else todo).append(done or (case, period))
-    bar = _Progress(len(todo), len(rows), enabled=progress)
-    try:
-        if todo:
-            rows += list(_dispatch(todo, out, seed, scenarios, dask, workers, bar, weather))
-    finally:
-        bar.close()
+    if workers is not None and (isinstance(workers, bool) or int(workers) < 1):
+        raise SettingsError(f"workers must be a positive number of processes, got {workers!r}")
+    if int(seed) < 0:
+        raise SettingsError(f"seed must be 0 or more, got {seed!r}")
+    if run_timeout is not None and run_timeout < 0:
+        raise SettingsError(f"run timeout must be 0 (none) or more seconds, got {run_timeout!r}")
+    if not cases:
+        raise SettingsError("no strategy to run")
+    if not periods:
+        raise SettingsError("no period to run")
+    out = check_output_dir(out).resolve()
+    weather = None if weather in (None, "synthetic") else str(Path(weather).resolve())
+    with _Lock(out), _Stop() as stop:
+        rows, todo, bar = [], [], None
+        try:
+            for period in periods:
+                for case in cases:
+                    identity = run_identity(case, period, seed, weather)
+                    key = nbh_run.run_key(identity)
+                    d = run_dir(out, period, case, key=key)
+                    done, why = _completed(case, period, out, seed, weather, key)
+                    if done:
+                        rows.append(done)
+                    else:
+                        todo.append((case, period, key, d, _why_redone(d, why, identity)))
+            bar = _Progress(len(todo), len(rows), enabled=progress)
+            # Scenarios first, once per period, so that workers only read them.
+            scenarios = {}
+            for p in dict.fromkeys(period for _, period, *_ in todo):
+                scenarios[p] = nbh_run.ensure_scenario(p, seed, out / "scenarios", weather)
+            stop.preparing = False
+            if stop.signum is not None:
+                raise SweepInterrupted([], stop.signum)
+            specs = [{"case": asdict(case), "period": period, "out": str(out), "seed": int(seed),
+                      "scenario": str(scenarios[period]), "weather": weather,
+                      "key": key, "dir": str(d), "note": note}
+                     for case, period, key, d, note in todo]
+            if specs:
+                dispatch = _dispatch_dask if dask is not None else _dispatch_local
+                rows += dispatch(specs, dask if dask is not None else workers, run_timeout or None, bar, stop)
+        except SweepInterrupted as e:
+            rows += e.rows
+            done_keys = {r.get("key") for r in rows}
+            rows += [dict(_base_row(case, period), key=key, dir=str(d), status="interrupted", note="not run")
+                     for case, period, key, d, _ in todo if key not in done_keys]
+            raise SweepInterrupted(_ordered(rows, cases, periods), e.signum) from None
+        finally:
+            if bar is not None:
+                bar.close()
+    return _ordered(rows, cases, periods)
+
+
+def _ordered(rows, cases, periods):
     order = {(c.label, p): i for i, (p, c) in enumerate((p, c) for p in periods for c in cases)}
     rows.sort(key=lambda r: order.get((r["label"], r["period"]), len(order)))
     add_coordinates(rows)
     return rows
 
 
-def _dispatch(todo, out, seed, scenarios, dask, workers, bar, weather):
-    args = [(case, period, str(out), seed, str(scenarios[period]), weather) for case, period in todo]
-    if dask is not None:
-        from distributed import Client, as_completed
-        client = dask if isinstance(dask, Client) else Client(dask)
+def _dispatch_local(specs, workers, timeout, bar, stop):
+    workers = min(workers or os.cpu_count() or 1, len(specs))
+    pending, running, rows = list(specs), [], []
+    try:
+        while pending or running:
+            if stop.signum is not None:
+                raise SweepInterrupted(rows, stop.signum)
+            while pending and len(running) < workers:
+                w = _Worker(pending.pop(0), timeout, pdeathsig=True)
+                running.append(w)
+                stop.workers = running
+            for w in list(running):
+                rc = w.poll()
+                if rc is not None:
+                    running.remove(w)
+                    row = w.row(rc)
+                    rows.append(row)
+                    bar.update(row)
+            time.sleep(0.05)
+    finally:
+        for w in running:  # interrupted: the runs going on are lost anyway, end them now
+            w.kill()
+        for w in running:
+            w.proc.wait()
+    return rows
+
+
+def _dispatch_dask(specs, dask, timeout, bar, stop):
+    from distributed import Client
+
+    client = dask if isinstance(dask, Client) else Client(dask)
+    rows = []
+    try:
+        futures = {client.submit(run_isolated, s, timeout, pure=False): s for s in specs}
         try:
-            futures = [client.submit(run_one, *a, pure=False) for a in args]
-            for fut in as_completed(futures):
-                row = fut.result()
-                bar.update(row)
-                yield row
+            while futures:
+                if stop.signum is not None:
+                    raise SweepInterrupted(rows, stop.signum)
+                for fut in [f for f in futures if f.done()]:
+                    spec = futures.pop(fut)
+                    try:
+                        row = fut.result()
+                    except Exception as e:  # the Dask worker itself died (KilledWorker), cancelled...
+                        case = Case(**spec["case"])
+                        row = dict(_base_row(case, spec["period"]), key=spec["key"], dir=spec["dir"],
+                                   status=f"{case.target}: Dask task failed: {_error_text(e)}"[:500])
+                    rows.append(row)
+                    bar.update(row)
+                time.sleep(0.1)
         finally:
-            if client is not dask:
-                client.close()
-        return
-    import concurrent.futures as cf
-    import multiprocessing
-    workers = workers or os.cpu_count() or 1
-    # spawn: each worker starts a clean interpreter, so libpyctrl and numpy
-    # never see a forked copy of the parent's state.
-    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = [pool.submit(run_one, *a) for a in args]
-        for fut in cf.as_completed(futures):
-            row = fut.result()
-            bar.update(row)
-            yield row
+            if futures:
+                client.cancel(list(futures))
+    finally:
+        if client is not dask:
+            client.close()
+    return rows
 
 
 class _Progress:
@@ -229,13 +761,24 @@ class _Progress:
             self.bar.close()
 
 
+def _usable(r):
+    return r.get("status") == "ok" and all(
+        isinstance(r.get(k), (int, float)) and math.isfinite(r[k])
+        for k in ("consumption_kwh", "pv_curtailed_kwh", "ohmic_loss_kwh"))
+
+
 def add_coordinates(rows):
-    """Add x and y (see the module docstring) to each row, against its period's reference."""
-    refs = {r["period"]: r for r in rows if r["strategy"] == "Reference" and r["status"] == "ok"}
+    """Add x and y (see the module docstring) to each row, against its period's reference: the
+    first finished run of the built-in reference (``row["reference"]``), never a row that is
+    only labelled so."""
+    refs = {}
+    for r in rows:
+        if r.get("reference") and _usable(r) and r["consumption_kwh"] > 0:
+            refs.setdefault(r["period"], r)
     for r in rows:
         ref = refs.get(r["period"])
         r["x"] = r["y"] = None
-        if ref is None or r["status"] != "ok":
+        if ref is None or not _usable(r):
             continue
         use_ref = ref["consumption_kwh"]
         loss_ref = ref["pv_curtailed_kwh"] + ref["ohmic_loss_kwh"]
@@ -247,24 +790,32 @@ def add_coordinates(rows):
 
 # --------------------------------------------------------------------------- results
 
-SUMMARY_COLUMNS = ("strategy", "period", "label", "number") + METRIC_KEYS + ("x", "y", "status")
+SUMMARY_COLUMNS = (("strategy", "period", "label", "number", "target", "key") + METRIC_KEYS
+                   + ("x", "y", "status", "note"))
 
 
 def write_summary(rows, out):
-    """summary.csv and summary.md in ``out``."""
+    """summary.csv and summary.md in ``out`` (each written atomically).
+
+    ``note`` says why a run was (re)done: "redone: metrics.json lacks ...", "retried: the
+    previous attempt failed (...)", "new run: seed 0 -> 7", or "not run" after a stop.
+    """
     import csv
+    import io
     out = Path(out)
-    with open(out / "summary.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=SUMMARY_COLUMNS, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in SUMMARY_COLUMNS})
+    buf = io.StringIO(newline="")
+    w = csv.DictWriter(buf, fieldnames=SUMMARY_COLUMNS, extrasaction="ignore")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in SUMMARY_COLUMNS})
+    with _atomic.replacing(out / "summary.csv", "w", newline="") as f:
+        f.write(buf.getvalue())
     shown = ("period", "label", "consumption_kwh", "pv_curtailed_kwh", "ohmic_loss_kwh", "max_voltage_v",
-             "inverter_trips", "dhw_cold_draws", "x", "y", "status")
+             "inverter_trips", "dhw_cold_draws", "x", "y", "status", "note")
     lines = ["| " + " | ".join(shown) + " |", "|" + "---|" * len(shown)]
     for r in rows:
-        lines.append("| " + " | ".join(_fmt(r.get(k), k) for k in shown) + " |")
-    (out / "summary.md").write_text("\n".join(lines) + "\n")
+        lines.append("| " + " | ".join(_fmt(r.get(k), k).replace("|", "/") for k in shown) + " |")
+    _atomic.write_text(out / "summary.md", "\n".join(lines) + "\n")
 
 
 def _fmt(v, key):
@@ -298,7 +849,9 @@ def plot(rows, out):
         ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], color="0.6", lw=1, ls="--", label="status quo")
         seen = set()
         for r in pts:
-            colour = COLOURS.get(r["strategy"], "tab:purple")
+            colour = "black" if r.get("reference") else COLOURS.get(r["strategy"], "tab:purple")
+            if r["strategy"] in COLOURS and not r.get("reference") and r["strategy"] == "Reference":
+                colour = "tab:purple"  # a user's controller that happens to be called Reference
             lab = r["strategy"] if r["strategy"] not in seen else None
             seen.add(r["strategy"])
             ax.scatter(100 * r["x"], 100 * r["y"], s=60, color=colour, label=lab, zorder=3,
@@ -313,7 +866,9 @@ def plot(rows, out):
         ax.legend(fontsize=8, loc="best")
         fig.tight_layout()
         path = Path(out) / f"loss_benefit_{period}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
+        try:
+            _atomic.savefig(fig, path, dpi=110)
+        finally:
+            plt.close(fig)
         paths.append(path)
     return paths
