@@ -4,7 +4,7 @@
 - every external "C" call matches a C prototype in pyctrl.h or
   pyctrl_modelica.h, argument for argument (and the checker itself catches a
   change on one side only);
-- the library layout (within clauses, package.order, descriptions, no MSL);
+- the library layout (within clauses, package.order, descriptions, no MSL in the core);
 - PyCtrl.Examples.HysteresisRoom has the common brief's parameters and
   agrees with the C model "room" of pyctrl-sim (its --describe);
 - rumoca, when installed, parses every file and flattens the example, and
@@ -458,9 +458,18 @@ def test_required_classes_exist():
 
 
 def test_no_modelica_standard_library():
-    """The core loads with loadFile() alone: no MSL name anywhere in code."""
-    for path in list(mo_files(PACKAGE)) + [PACKAGE / "Resources/Scripts/OpenModelica/HysteresisRoom.mos"]:
+    """The core loads with loadFile() alone: no MSL name in its code.  Only the building
+    examples (Examples/ except HysteresisRoom) use the MSL, declared once in package.mo."""
+    examples = PACKAGE / "Examples"
+    core = [p for p in mo_files(PACKAGE) if examples not in p.parents or p.name == "HysteresisRoom.mo"]
+    assert PACKAGE / "Examples" / "HysteresisRoom.mo" in core
+    for path in core + [PACKAGE / "Resources/Scripts/OpenModelica/HysteresisRoom.mos"]:
         code = mask(path.read_text())
+        if path == PACKAGE / "package.mo":
+            # the one uses() of the package, for the examples; nothing else may name the MSL
+            assert len(re.findall(r"\buses\s*\(", code)) == 1, "package.mo: expected one uses() annotation"
+            assert 'uses(Modelica(version="4.1.0"))' in path.read_text(), "package.mo: uses() is not MSL 4.1.0"
+            code = code.replace("uses(Modelica(version=", "")
         assert not re.search(r"\bModelica\.", code), f"{path.name} uses the Modelica Standard Library"
         assert not re.search(r"\buses\s*\(", code), f"{path.name} declares uses()"
         assert "loadModel(" not in code, f"{path.name} loads another library"

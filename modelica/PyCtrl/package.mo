@@ -1,12 +1,16 @@
 within ;
 package PyCtrl "Python controllers for Modelica models, kept alive in memory behind an ExternalObject"
   // SPDX-License-Identifier: BSD-3-Clause
-  // The top package of PyCtrl.  It needs no other Modelica library: units are
+  // The top package of PyCtrl.  Its core (Controller, exchange, Blocks,
+  // Interfaces, HysteresisRoom) needs no other Modelica library: units are
   // plain unit="..." strings and the connectors are the blocks' own inputs and
-  // outputs, so loadFile() of this file is all a tool needs.
+  // outputs, so loadFile() of this file is all a tool needs for them.  Only
+  // the building examples (Examples.Building, Examples.Hydronic and their
+  // BaseClasses) use the Modelica Standard Library, to read weather tables.
 
 annotation (
   version="0.1.0",
+  uses(Modelica(version="4.1.0")),
   preferredView="info",
   Documentation(info="<html>
 <p>
@@ -22,7 +26,11 @@ Start with the <a href=\"modelica://PyCtrl.UsersGuide\">User's Guide</a> and the
 <a href=\"modelica://PyCtrl.Examples.HysteresisRoom\">PyCtrl.Examples.HysteresisRoom</a>.
 </p>
 <p>
-The package uses no other Modelica library.
+The core of the package (the controller, the blocks, the interfaces and the example
+<code>HysteresisRoom</code>) uses no other Modelica library.  The building examples
+<a href=\"modelica://PyCtrl.Examples.Building\">PyCtrl.Examples.Building</a> and
+<a href=\"modelica://PyCtrl.Examples.Hydronic\">PyCtrl.Examples.Hydronic</a> read their weather
+file with the Modelica Standard Library 4.1.0 (<code>ExternalCombiTable1D</code>, <code>Modelica.Utilities</code>).
 </p>
 </html>"),
   Icon(coordinateSystem(extent={{-100,-100},{100,100}}), graphics={
