@@ -189,6 +189,50 @@ def test_cli_export(tmp_path):
     assert bad.returncode == 1 and "unknown model" in bad.stderr
 
 
+def _writable_by_us(folder):
+    try:
+        (folder / "probe").write_text("")
+    except OSError:
+        return False
+    (folder / "probe").unlink()
+    return True
+
+
+def test_cli_refuses_a_bad_model_or_output_before_compiling(tmp_path):
+    # CC names no compiler: had the export got as far as compiling, it would say so instead.
+    env = dict(os.environ, CC=str(tmp_path / "no-such-cc"),
+               PYTHONPATH=os.pathsep.join([str(REPO / "python"), os.environ.get("PYTHONPATH", "")]))
+    a_file = tmp_path / "a_file"
+    a_file.write_text("")
+    (tmp_path / "a_folder.fmu").mkdir()
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o500)
+    if _writable_by_us(locked):  # root ignores the mode bits; sysfs refuses even root
+        locked = Path("/sys")
+    cases = [
+        (["nosuch", "-o", str(tmp_path / "n.fmu")], 'unknown model "nosuch" (known: room'),
+        (["room", "-o", str(a_file / "x.fmu")], f"{a_file} is a file, not a folder"),
+        (["room", "-o", str(tmp_path / "missing" / "x.fmu")], "does not exist; create it first"),
+        (["room", "-o", str(tmp_path / "a_folder.fmu")], "is a folder; give a file name ending in .fmu"),
+        (["room", "-o", str(tmp_path / "x.zip")], "must end in .fmu"),
+        (["room", "-o", str(tmp_path / "k.fmu"), "--keep-build", str(tmp_path)], "exists; give a folder that"),
+        (["room", "-o", str(tmp_path / "s.fmu"), "--stop-time", "-1"], "need stop_time > start_time"),
+    ]
+    if not _writable_by_us(locked):
+        cases.append((["room", "-o", str(locked / "x.fmu")], "is not writable"))
+    try:
+        for args, says in cases:
+            proc = subprocess.run([sys.executable, "-m", "pyctrl.cli", "fmu", "export", *args], capture_output=True,
+                                  text=True, env=env, timeout=120)
+            lines = proc.stderr.strip().splitlines()
+            assert proc.returncode == 1 and len(lines) == 1 and says in lines[0], (args, proc.stderr)
+            assert "compiler" not in proc.stderr
+    finally:
+        (tmp_path / "locked").chmod(0o700)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file", "a_folder.fmu", "locked"]
+
+
 @pytest.mark.parametrize("model", _registered_models())
 def test_every_registered_model_exports_validates_and_simulates(model, tmp_path):
     path = export_fmu(model, tmp_path / f"{model}.fmu", stop_time=6 * 3600.0, step_size=900.0)

@@ -41,6 +41,22 @@ def test_periods_map_by_day_of_year():
             parse_period(bad)
 
 
+@pytest.mark.parametrize("text, says", [
+    ("a:b", "START 'a' is not a date written YYYY-MM-DD"),
+    ("2011-03-18:b", "END 'b' is not a date written YYYY-MM-DD"),
+    ("2011-02-30:2011-03-02", "START '2011-02-30' is no day of the calendar"),
+    ("2012-02-29:2012-03-02", "START '2012-02-29' is 29 February"),
+    ("spring", "'spring' is not one of the accepted forms"),
+])
+def test_a_bad_period_names_its_wrong_part_and_the_accepted_forms(text, says):
+    with pytest.raises(SettingsError) as info:
+        parse_period(text)
+    message = str(info.value)
+    assert says in message and "'winter', 'summer' or START:END" in message, message
+    # Only a 29 February is told about 29 February.
+    assert ("29 February" in message) == ("02-29" in text), message
+
+
 @pytest.fixture(scope="module")
 def winter(tmp_path_factory):
     d = tmp_path_factory.mktemp("winter")

@@ -22,7 +22,7 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-from ._build import FMUExportError, build, platform_folder
+from ._build import FMUExportError, build, check_output, platform_folder
 
 __all__ = ["export_fmu", "FMUExportError"]
 
@@ -57,10 +57,7 @@ def export_fmu(model, path, *, start_time=0.0, stop_time=604800.0, step_size=900
         or compiling fails (the message holds the command and its output).
     """
     path = Path(path).expanduser().resolve()
-    if path.suffix != ".fmu":
-        raise FMUExportError(f"pyctrl fmu: the output file must end in .fmu, got {path.name!r}")
-    if not path.parent.is_dir():
-        raise FMUExportError(f"pyctrl fmu: the folder of {path} does not exist")
+    check_output(path, keep_build)  # before compiling: a bad output is known at once
     for name, value in (("start_time", start_time), ("stop_time", stop_time), ("step_size", step_size),
                         ("tolerance", tolerance)):
         if not isinstance(value, (int, float)) or value != value or value in (float("inf"), float("-inf")):
@@ -74,11 +71,15 @@ def export_fmu(model, path, *, start_time=0.0, stop_time=604800.0, step_size=900
         result = build(model, folder, start_time=start_time, stop_time=stop_time, step_size=step_size,
                        tolerance=tolerance)
         partial = path.with_name(path.name + ".tmp")
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
-            z.write(folder / "modelDescription.xml", "modelDescription.xml")
-            z.write(result.binary, f"binaries/{platform_folder()}/{result.binary.name}")
-            for f in sorted(result.sources.rglob("*")):
-                if f.is_file():
-                    z.write(f, "sources/" + f.relative_to(result.sources).as_posix())
-        os.replace(partial, path)
+        try:
+            with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
+                z.write(folder / "modelDescription.xml", "modelDescription.xml")
+                z.write(result.binary, f"binaries/{platform_folder()}/{result.binary.name}")
+                for f in sorted(result.sources.rglob("*")):
+                    if f.is_file():
+                        z.write(f, "sources/" + f.relative_to(result.sources).as_posix())
+            os.replace(partial, path)
+        except OSError as e:
+            partial.unlink(missing_ok=True)
+            raise FMUExportError(f"pyctrl fmu: cannot write {path}: {e.strerror or e}") from None
     return path

@@ -21,10 +21,12 @@ FMI headers ``$PYCTRL_FMI_INCLUDE_DIR``, then ``fmpy/c-code``
 import hashlib
 import json
 import os
+import re
 import shlex
 import shutil
 import subprocess
 import sys
+import tempfile
 import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -162,6 +164,79 @@ def find_sundials(cc):
                          + "; install SUNDIALS (Debian: apt install libsundials-dev) or set PYCTRL_SUNDIALS_LIB_DIR")
 
 
+# ------------------------------------------------------------------ checking a request
+
+def registered_models(root):
+    """The model names of the registry in ``root/models/registry.c``, in its order, or None.
+
+    Read from the sources the FMU is built from (not from libpyctrl_sim, which may be older
+    or absent), so that a wrong name is refused before anything is compiled.  None when the
+    sources are not laid out as expected: the generator, which knows the registry for sure,
+    then refuses a wrong name after compiling.
+    """
+    try:
+        registry = (root / "models" / "registry.c").read_text()
+        table = re.search(r"registry\[\]\s*=\s*\{(.*?)\};", registry, re.S)
+        symbols = re.findall(r"&\s*(pyctrl_model_\w+)", table.group(1)) if table else []
+        texts = [p.read_text() for p in sorted((root / "models").rglob("*.c"))]
+    except (OSError, UnicodeDecodeError):
+        return None
+    names = []
+    for sym in symbols:
+        pattern = re.compile(r"const\s+pyctrl_model\s+" + sym + r'\s*=\s*\{\s*"([^"]+)"')
+        found = next((m.group(1) for t in texts for m in [pattern.search(t)] if m), None)
+        if found is None:
+            return None
+        names.append(found)
+    return names or None
+
+
+def check_model(model, root=None):
+    """Refuse an unknown model name before compiling (see :func:`registered_models`)."""
+    names = registered_models(root if root is not None else source_root())
+    if names is not None and model not in names:
+        raise FMUExportError(f"pyctrl fmu: unknown model \"{model}\" (known: {', '.join(names)}; see "
+                             f"pyctrl-sim --list-models)")
+
+
+def check_output(path, keep_build=None):
+    """Refuse an output that cannot be written, before compiling; one line naming what is wrong.
+
+    ``path`` is the ``.fmu`` file (its folder must be a writable folder; the file itself, if it
+    exists, a file), ``keep_build`` the optional folder to leave the build tree in (must not
+    exist; its parent must be a writable folder).
+    """
+    path = Path(path)
+    if path.suffix != ".fmu":
+        raise FMUExportError(f"pyctrl fmu: the output file must end in .fmu, got {path.name!r}")
+    if path.is_dir():
+        raise FMUExportError(f"pyctrl fmu: the output {path} is a folder; give a file name ending in .fmu")
+    _writable_folder(path.parent, f"the folder of {path}")
+    if keep_build is not None:
+        keep = Path(keep_build).expanduser().resolve()
+        if keep.exists() or keep.is_symlink():
+            raise FMUExportError(f"pyctrl fmu: --keep-build {keep} exists; give a folder that does not exist yet")
+        _writable_folder(keep.parent, f"the folder of --keep-build {keep}")
+
+
+def _writable_folder(folder, what):
+    # Each part up the tree: "is a file" names the part that is one.
+    for part in [folder, *folder.parents]:
+        if part.exists():
+            if not part.is_dir():
+                raise FMUExportError(f"pyctrl fmu: {what} cannot be made: {part} is a file, not a folder")
+            break
+    if not folder.is_dir():
+        raise FMUExportError(f"pyctrl fmu: {what} does not exist; create it first")
+    # Trying is the only sure test (root ignores permission bits, a read-only mount does not).
+    try:
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=".pyctrl-fmu-", suffix=".probe")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as e:
+        raise FMUExportError(f"pyctrl fmu: {what} is not writable: {e.strerror or e}") from None
+
+
 # ------------------------------------------------------------------ building
 
 @dataclass
@@ -238,6 +313,7 @@ def build(model, folder, *, start_time=0.0, stop_time=604800.0, step_size=900.0,
 
     cc = shlex.split(os.environ.get("CC", "cc"))
     root = source_root()
+    check_model(model, root)
     fmi_inc = fmi_include_dir()
     sundials = find_sundials(cc)
     folder = Path(folder)

@@ -33,6 +33,9 @@ def _run(args):
     except FMUExportError as e:
         print(e, file=sys.stderr)
         return 1
+    except OSError as e:  # e.g. no writable temporary folder: still one line, no traceback
+        print(f"pyctrl fmu export: {e.strerror or e}{f': {e.filename}' if e.filename else ''}", file=sys.stderr)
+        return 1
     print(path)
     return 0
 

@@ -36,19 +36,39 @@ class Period:
         return (self.stop - self.start) / DAY_S
 
 
+#: What --period accepts, for the error messages.
+FORMS = "'winter', 'summer' or START:END, two dates written YYYY-MM-DD, END exclusive (e.g. 2011-03-18:2011-03-21)"
+
+
+def _is_leap_day(text):
+    parts = text.split("-")
+    return len(parts) == 3 and len(parts[0]) == 4 and parts[0].isdigit() and parts[1:] == ["02", "29"]
+
+
+def parse_date(text, what="date"):
+    """A "YYYY-MM-DD" date; ``what`` names it in the error (e.g. "period '...': START")."""
+    text = text.strip()
+    if _is_leap_day(text):
+        raise SettingsError(f"{what} {text!r} is 29 February, which a 365-day typical year does not have; "
+                            f"a period is {FORMS}")
+    try:
+        return _dt.date.fromisoformat(text)
+    except ValueError:
+        pass
+    shape = len(text) == 10 and text[4] == text[7] == "-" and text.replace("-", "").isdigit()
+    problem = "is no day of the calendar" if shape else "is not a date written YYYY-MM-DD"
+    raise SettingsError(f"{what} {text!r} {problem}; a period is {FORMS}")
+
+
 def day_of_year(date):
     """Day number 1..365 of ``date`` (a ``datetime.date`` or "YYYY-MM-DD"), placed in 2011.
 
     29 February has no place in a typical year and is refused.
     """
     if isinstance(date, str):
-        try:
-            date = _dt.date.fromisoformat(date.strip())
-        except ValueError:
-            raise SettingsError(f"period: {date!r} is not a valid date written YYYY-MM-DD "
-                                "(29 February has no day in a 365-day typical year)") from None
+        date = parse_date(date)
     if date.month == 2 and date.day == 29:
-        raise SettingsError("period: 29 February has no day in a 365-day typical year")
+        raise SettingsError(f"date {date.isoformat()} is 29 February, which a 365-day typical year does not have")
     return _dt.date(CALENDAR_YEAR, date.month, date.day).timetuple().tm_yday
 
 
@@ -67,23 +87,24 @@ def parse_period(text):
 
     END may be "YYYY-12-31"'s next day written as the first of January of the next year, i.e.
     a period may end exactly at the end of the typical year but not run past it.
+
+    Raises
+    ------
+    SettingsError
+        Naming the part that is wrong and the accepted forms (:data:`FORMS`).
     """
     if not isinstance(text, str) or not text.strip():
-        raise SettingsError(f"period must be 'winter', 'summer' or 'START:END', got {text!r}")
+        raise SettingsError(f"period must be {FORMS}; got {text!r}")
     text = text.strip()
     if text in PERIODS:
         start, end = PERIODS[text]
         return Period(text, float(seconds_of(start)), float(seconds_of(end)))
     first, sep, last = text.partition(":")
     if not sep:
-        raise SettingsError(f"period {text!r} is neither {' nor '.join(map(repr, PERIODS))} "
-                            "nor START:END (e.g. 2011-03-18:2011-03-21)")
-    start = seconds_of(first)
-    try:
-        end_date = _dt.date.fromisoformat(last.strip())
-    except ValueError:
-        raise SettingsError(f"period {text!r}: END {last!r} is not a date written YYYY-MM-DD") from None
-    start_date = _dt.date.fromisoformat(first.strip())
+        raise SettingsError(f"period {text!r} is not one of the accepted forms: {FORMS}")
+    start_date = parse_date(first, f"period {text!r}: START")
+    end_date = parse_date(last, f"period {text!r}: END")
+    start = seconds_of(start_date)
     if end_date.month == 1 and end_date.day == 1 and end_date.year > start_date.year:
         stop = YEAR_DAYS * DAY_S  # up to the end of the typical year
     else:
