@@ -23,3 +23,8 @@ if FIXTURES not in _parts:
 @pytest.fixture
 def fixtures_dir():
     return Path(FIXTURES)
+
+
+def pytest_configure(config):
+    # tools/test.sh runs these in its own "OpenModelica stage" (-m openmodelica).
+    config.addinivalue_line("markers", "openmodelica: needs OpenModelica's omc (tests/test_omc.py and the like)")

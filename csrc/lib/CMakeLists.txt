@@ -8,6 +8,13 @@ target_compile_definitions(pyctrl PRIVATE PYCTRL_BUILDING
 # executable) then needs no LD_PRELOAD, and numpy's extension modules find
 # the interpreter's symbols.
 target_link_libraries(pyctrl PRIVATE Python::Python Threads::Threads ${CMAKE_DL_LIBS} m)
+# Linked once with its final run path ($ORIGIN and libpython's folder, the
+# same in the build and the install).  Otherwise CMake pads the build run
+# path with a trailing ':' to make room for rewriting it at install time,
+# and that empty entry means "the current directory" to the dynamic loader:
+# the copy in modelica/PyCtrl/Resources, which omc links against, is never
+# installed, so it kept the padding.
+set_target_properties(pyctrl PROPERTIES BUILD_WITH_INSTALL_RPATH ON)
 install(TARGETS pyctrl LIBRARY DESTINATION ${PYCTRL_INSTALL_LIBDIR})
 
 # Where Modelica tools look: LibraryDirectory = modelica://PyCtrl/Resources/Library.

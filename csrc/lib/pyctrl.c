@@ -26,10 +26,12 @@
 #include "internal.h"
 
 #include <dlfcn.h>
+#include <errno.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 /* Larger sizes are certainly a bug in the caller (an uninitialised int). */
@@ -74,14 +76,61 @@ static PyObject *embed_format = NULL;
  */
 static const char library_anchor = 0; /* an address inside this library, for dladdr */
 
-static void choose_python(char *out, size_t cap)
+/* NULL if path is an executable file, else why not (for the message). */
+static const char *not_a_program(const char *path)
+{
+    struct stat st;
+    if (stat(path, &st) != 0)
+        return errno == ENOENT ? "does not exist" : strerror(errno);
+    if (!S_ISREG(st.st_mode))
+        return "is not a file";
+    if (access(path, X_OK) != 0)
+        return "is not executable";
+    return NULL;
+}
+
+/* A PYCTRL_PYTHON that names nothing must fail here, naming it: Python
+ * would start anyway, without that environment, and only fail later with
+ * a misleading "No module named 'pyctrl'".  A bare name is looked up on
+ * PATH, as Python itself does with its program name. */
+static int check_pyctrl_python(const char *value, char *err, size_t cap)
+{
+    const char *why;
+    if (strchr(value, '/') == NULL) {
+        const char *path = getenv("PATH");
+        char candidate[4096];
+        while (path && *path) {
+            size_t len = strcspn(path, ":");
+            if (len == 0) /* an empty PATH entry is the current directory */
+                snprintf(candidate, sizeof candidate, "./%s", value);
+            else
+                snprintf(candidate, sizeof candidate, "%.*s/%s", (int)len, path, value);
+            if (not_a_program(candidate) == NULL)
+                return 0;
+            path += len + (path[len] == ':');
+        }
+        why = "is not found on PATH";
+    } else if ((why = not_a_program(value)) == NULL) {
+        return 0;
+    }
+    snprintf(err, cap,
+             "pyctrl: the environment variable PYCTRL_PYTHON is '%.1024s', which %s; set it to the python "
+             "executable of the environment pyctrl is installed in, or unset it",
+             value, why);
+    return -1;
+}
+
+/* 0 with the executable in out ("" for the default), or -1 with a message in err. */
+static int choose_python(char *out, size_t cap, char *err, size_t errcap)
 {
     const char *env = getenv("PYCTRL_PYTHON");
     Dl_info info;
     out[0] = '\0';
     if (env && *env) {
+        if (check_pyctrl_python(env, err, errcap) != 0)
+            return -1;
         snprintf(out, cap, "%s", env);
-        return;
+        return 0;
     }
     if (dladdr((const void *)&library_anchor, &info) && info.dli_fname) {
         const char *cut = strstr(info.dli_fname, "/lib/python");
@@ -92,16 +141,17 @@ static void choose_python(char *out, size_t cap)
                      PY_MAJOR_VERSION, PY_MINOR_VERSION);
             if (access(candidate, X_OK) == 0) {
                 snprintf(out, cap, "%s", candidate);
-                return;
+                return 0;
             }
             snprintf(candidate, sizeof candidate, "%.*s/bin/python3", len, info.dli_fname);
             if (access(candidate, X_OK) == 0) {
                 snprintf(out, cap, "%s", candidate);
-                return;
+                return 0;
             }
         }
     }
     snprintf(out, cap, "%s", PYCTRL_DEFAULT_PYTHON);
+    return 0;
 }
 
 /* Start the interpreter unless the host runs one; leave the GIL released. */
@@ -129,7 +179,8 @@ static void start_python(void)
         PyConfig config;
         PyStatus status;
         char exe[4096];
-        choose_python(exe, sizeof exe);
+        if (choose_python(exe, sizeof exe, python_error, sizeof python_error) != 0)
+            return;
         PyConfig_InitPythonConfig(&config);
         /* The host (pyctrl-sim, a Modelica executable) owns SIGINT: it stops
          * the run cleanly and keeps the results. */

@@ -19,7 +19,7 @@ import re
 import shutil
 import subprocess
 from pathlib import Path
-from typing import Dict, Iterable, Optional
+from typing import Dict, Iterable, List, Optional
 
 from .errors import PyctrlError
 
@@ -96,6 +96,55 @@ def run_script(omc: Path, script: str, cwd: Path, timeout: float = 900, check: b
     if check and p.returncode != 0:
         raise OmcError(f"omc {path} exited with {p.returncode}:\n{p.stdout[-4000:]}\n{p.stderr[-2000:]}")
     return p.stdout
+
+
+def run_mos(omc: Path, script: Path, timeout: float = 1800, env: Optional[Dict[str, str]] = None
+            ) -> subprocess.CompletedProcess:
+    """Run omc on an existing ``.mos`` file in the file's own folder, as its users do (``omc X.mos``).
+
+    Returns the completed process (``stdout``, ``stderr``, ``returncode``); omc writes the
+    generated code, the simulation executable and the result file into that folder.
+    """
+    script = Path(script).resolve()
+    try:
+        return subprocess.run([str(omc), script.name], cwd=script.parent, env=environment(omc, env),
+                              capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired as e:
+        raise OmcError(f"omc {script}: no answer within {timeout:g} s; output so far:\n{e.stdout or ''}") from None
+
+
+def run_executable(exe: Path, args: Iterable[str] = (), cwd: Optional[Path] = None, timeout: float = 600,
+                   env: Optional[Dict[str, str]] = None) -> subprocess.CompletedProcess:
+    """Run a simulation executable that omc built, again, without compiling.
+
+    Its flags (``-overrideFile``, ``-tolerance``, ``-r`` ...) go in ``args``.  With ``cwd``
+    another folder than the executable's, ``-inputPath`` and ``-outputPath`` are added so
+    that it reads its ``_init.xml`` beside itself and writes its result into ``cwd``, and
+    relative paths in the model (a controller's log file) land in ``cwd`` too.
+    """
+    exe = Path(exe).resolve()
+    cmd = [str(exe)]
+    if cwd is not None and Path(cwd).resolve() != exe.parent:
+        Path(cwd).mkdir(parents=True, exist_ok=True)
+        cmd += [f"-inputPath={exe.parent}", f"-outputPath={Path(cwd).resolve()}"]
+    cmd += list(args)
+    try:
+        return subprocess.run(cmd, cwd=cwd or exe.parent, env=dict(os.environ if env is None else env),
+                              capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired as e:
+        raise OmcError(f"{exe}: no answer within {timeout:g} s; output so far:\n{e.stdout or ''}") from None
+
+
+def simulate_records(stdout: str) -> List[Dict[str, str]]:
+    """The ``resultFile``, ``simulationOptions`` and ``messages`` of every ``simulate()`` record, in order."""
+    records = []
+    for body in re.findall(r"record SimulationResult\n(.*?)\nend SimulationResult;", stdout, flags=re.S):
+        rec = {}
+        for key in ("resultFile", "simulationOptions", "messages"):
+            m = re.search(key + r' = "((?:[^"\\]|\\.)*)"', body, flags=re.S)
+            rec[key] = m.group(1).replace('\\"', '"') if m else ""
+        records.append(rec)
+    return records
 
 
 def simulate_messages(stdout: str) -> str:

@@ -72,6 +72,9 @@ class Hysteresis(Controller):
 
     def exchange(self, t, u):
         n = self._n
+        if n is None:
+            u = np.asarray(u, dtype=np.float64)
+            n = self._start(u)
         if n == 1 and len(u) == 1:
             x = u.item(0)  # a Python float: compares faster than a numpy scalar
             if x < self.low:
@@ -82,16 +85,22 @@ class Hysteresis(Controller):
             return [1.0] if self._state else [0.0]
         return self._exchange_n(t, u)
 
+    def _start(self, u):
+        # The first exchange fixes the number of inputs.  It sets up the state
+        # and lets the caller go on with this same sample: calling
+        # self.exchange again from here would make a subclass that overrides
+        # exchange (to log or count) see the first sample twice.
+        if u.ndim != 1:
+            raise ValueError(f"Hysteresis: inputs must be a flat sequence, got shape {u.shape}")
+        self._n = u.shape[0]
+        self._on = np.full(self._n, self.initial, dtype=bool)
+        return self._n
+
     def _exchange_n(self, t, u):
         u = np.asarray(u, dtype=np.float64)
         if u.ndim != 1:
             raise ValueError(f"Hysteresis: inputs must be a flat sequence, got shape {u.shape}")
-        if self._n is None:
-            self._n = u.shape[0]
-            self._on = np.full(self._n, self.initial, dtype=bool)
-            if self._n == 1:
-                return self.exchange(t, u)
-        elif u.shape[0] != self._n:
+        if u.shape[0] != self._n:
             raise ValueError(f"Hysteresis: got {u.shape[0]} inputs, but the first exchange had {self._n}")
         # "below low: on; above high: off; else keep", written so that NaN
         # (neither below nor above) keeps the state.
