@@ -453,6 +453,20 @@ _SIGNAL_HINT = {
 }
 
 
+def _crash_where(stack):
+    """The innermost frame outside the standard library of the thread that crashed, from a
+    faulthandler dump ('File "x.py", line 52 in fault'), or ""."""
+    import sysconfig
+
+    stdlib = sysconfig.get_paths()["stdlib"]
+    block = stack.split("Current thread", 1)[1].split("\n\n", 1)[0] if "Current thread" in stack else ""
+    frames = [ln.strip() for ln in block.splitlines() if ln.strip().startswith("File ")]
+    for f in frames:
+        if stdlib not in f:
+            return f
+    return frames[0] if frames else ""
+
+
 class _Worker:
     """One run in a process of its own."""
 
@@ -521,16 +535,30 @@ class _Worker:
         else:
             text = f"worker exited with code {rc} before finishing: did the controller call os._exit or exit?"
             extra = {"exit_code": rc}
-        where = ""
+        stack = ""
         with contextlib.suppress(OSError):
-            where = (d / "crash.log").read_text(errors="replace").strip()
-        text = f"{case.target}: {text}"
+            stack = (d / "crash.log").read_text(errors="replace").strip()
+        where = _crash_where(stack)
+        text = f"{case.target}: {text}" + (f" at {where}" if where else "")
         _atomic.write_json(d / "error.json", {
             "error": text, **extra, "target": case.target, "case": asdict(case), "period": spec["period"],
             "seed": spec["seed"], "key": spec["key"], "dir": str(d), "pid": self.proc.pid,
-            "wall_s": wall, "where": where or None})
+            "wall_s": wall, "where": where or None, "stack": stack or None})
         self._drop_crash_log(d)
         row["status"] = text
+        return row
+
+    def finished_row(self):
+        """The row of this worker's run if its outputs are complete (it finished), else None."""
+        from . import run as nbh_run
+
+        why, _, metrics = nbh_run.check_run(self.spec["dir"], self.spec["key"])
+        if why:
+            return None
+        row = _base_row(Case(**self.spec["case"]), self.spec["period"])
+        row.update({k: metrics.get(k) for k in METRIC_KEYS})
+        row.update({"key": self.spec["key"], "dir": self.spec["dir"], "note": self.spec.get("note", ""),
+                    "status": "ok"})
         return row
 
     @staticmethod
@@ -678,14 +706,11 @@ def _ordered(rows, cases, periods):
 def _dispatch_local(specs, workers, timeout, bar, stop):
     workers = min(workers or os.cpu_count() or 1, len(specs))
     pending, running, rows = list(specs), [], []
+    stop.workers = running
     try:
-        while pending or running:
-            if stop.signum is not None:
-                raise SweepInterrupted(rows, stop.signum)
-            while pending and len(running) < workers:
-                w = _Worker(pending.pop(0), timeout, pdeathsig=True)
-                running.append(w)
-                stop.workers = running
+        while (pending or running) and stop.signum is None:
+            while pending and len(running) < workers and stop.signum is None:
+                running.append(_Worker(pending.pop(0), timeout, pdeathsig=True))
             for w in list(running):
                 rc = w.poll()
                 if rc is not None:
@@ -695,10 +720,14 @@ def _dispatch_local(specs, workers, timeout, bar, stop):
                     bar.update(row)
             time.sleep(0.05)
     finally:
-        for w in running:  # interrupted: the runs going on are lost anyway, end them now
+        for w in running:  # stopped: the runs going on are lost anyway, end them now
             w.kill()
         for w in running:
             w.proc.wait()
+    if stop.signum is not None:
+        # A run that wrote its last file just before the stop is finished: keep it.
+        rows += [r for r in (w.finished_row() for w in running) if r is not None]
+        raise SweepInterrupted(rows, stop.signum)
     return rows
 
 
