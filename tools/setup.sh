@@ -1,40 +1,120 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
 # Installs what pyctrl needs on a Debian/Ubuntu machine and builds it:
-#   system packages (compiler, CMake, SUNDIALS, Python headers and venv),
+#   system packages (compiler, CMake, SUNDIALS, Python with its headers and venv),
 #   a virtual environment ($PYCTRL_VENV, default .venv), pyctrl in it (pip install .),
 #   and a CMake build of the C parts and their tests in build/.
 # Sourced by tools/quickstart.sh and tools/test.sh; safe to run again (it skips what is there).
+# Works from a bare Debian 12 / Ubuntu 24.04 with nothing but apt (as root, or with sudo).
+#
+# PYCTRL_SETUP_DRY_RUN=1 bash tools/setup.sh   prints each check and what it would install,
+#   create and build, and changes nothing (apt-get is not run, not even its update).
+# PYCTRL_BASE_PYTHON=python3.12                the interpreter to build against (default python3).
 set -euo pipefail
 PYCTRL_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 VENV=${PYCTRL_VENV:-$PYCTRL_ROOT/.venv}
 PYTHON=${PYCTRL_BASE_PYTHON:-python3}
+DRY_RUN=${PYCTRL_SETUP_DRY_RUN:-0}
 say() { printf '\033[1m[pyctrl]\033[0m %s\n' "$*" >&2; }
+dry() { [ "$DRY_RUN" = 1 ]; }
+check() { dry && say "check: $*"; return 0; }   # the decisions, told in a dry run
 
-need_pkgs=()
-command -v cmake >/dev/null || need_pkgs+=(cmake)
-command -v cc >/dev/null || need_pkgs+=(build-essential)
-command -v valgrind >/dev/null || need_pkgs+=(valgrind)   # tools/valgrind.sh (the tests)
-[ -f /usr/include/cvode/cvode.h ] || need_pkgs+=(libsundials-dev)
-command -v "$PYTHON" >/dev/null || need_pkgs+=(python3)
-if command -v "$PYTHON" >/dev/null; then
-  inc=$("$PYTHON" -c 'import sysconfig; print(sysconfig.get_paths()["include"])')
-  [ -f "$inc/Python.h" ] || need_pkgs+=(python3-dev)
-  "$PYTHON" -c 'import ensurepip' 2>/dev/null || need_pkgs+=(python3-venv)
-fi
-if [ ${#need_pkgs[@]} -gt 0 ]; then
-  say "installing Debian packages: ${need_pkgs[*]}"
-  SUDO=""; [ "$(id -u)" = 0 ] || SUDO=sudo
+SUDO=""
+_apt_updated=0
+apt_update() {   # once per run, and only when something is to be installed
+  if dry || [ "$_apt_updated" = 1 ]; then return 0; fi
+  if [ "$(id -u)" != 0 ]; then
+    command -v sudo >/dev/null || { say "packages are missing, but this is not root and there is no sudo: install them (see below), then run again"; exit 1; }
+    SUDO=sudo
+  fi
   $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need_pkgs[@]}" >/dev/null
+  _apt_updated=1
+}
+apt_install() {
+  [ $# -gt 0 ] || return 0
+  if dry; then say "dry run: would apt-get install $*"; return 0; fi
+  say "installing Debian packages: $*"
+  apt_update
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "$@" >/dev/null
+}
+# The first of these package names that apt knows: python3.11-venv on Debian 12, python3.12-venv
+# on Ubuntu 24.04, for the interpreter's own version (python3-venv is the default version's, so
+# it is the answer only when the versioned one is unknown).  Call apt_update first: a bare
+# container has no package lists.
+apt_pick() {
+  local p
+  for p in "$@"; do
+    if apt-cache show "$p" >/dev/null 2>&1; then echo "$p"; return 0; fi
+  done
+  echo "${@: -1}"
+}
+
+# 1. Python first: what else it needs (venv, headers) can only be asked of the interpreter itself.
+if command -v "$PYTHON" >/dev/null; then
+  check "$PYTHON is $(command -v "$PYTHON")"
+else
+  case "$PYTHON" in
+    python3|python3.[0-9]*) check "$PYTHON not found"; apt_install "$PYTHON" ;;
+    *) say "PYCTRL_BASE_PYTHON=$PYTHON not found; install it or unset PYCTRL_BASE_PYTHON"; exit 1 ;;
+  esac
 fi
 
-if [ ! -x "$VENV/bin/python" ]; then
+# 2. Build tools, SUNDIALS, and what this Python lacks for a venv (ensurepip) and for embedding
+#    (Python.h and libpython, CMake's Development.Embed).
+need_pkgs=()
+have_cmd() { command -v "$1" >/dev/null; }
+want() {   # want PACKAGE WHAT TEST...: PACKAGE is needed unless TEST succeeds
+  local pkg=$1 what=$2
+  shift 2
+  if "$@"; then check "$what: there"; else check "$what: missing, needs $pkg"; need_pkgs+=("$pkg"); fi
+}
+want cmake "cmake" have_cmd cmake
+want build-essential "C compiler and make" eval 'have_cmd cc && have_cmd make'
+want valgrind "valgrind (tools/valgrind.sh)" have_cmd valgrind
+want libsundials-dev "SUNDIALS headers" test -f /usr/include/cvode/cvode.h
+if command -v "$PYTHON" >/dev/null; then
+  ver=$("$PYTHON" -c 'import sys; print("%d.%d" % sys.version_info[:2])')
+  if "$PYTHON" -c 'import ensurepip, venv' 2>/dev/null; then
+    check "python $ver has ensurepip and venv"
+  else
+    check "python $ver lacks ensurepip (Debian splits it off)"
+    apt_update; need_pkgs+=("$(apt_pick "python$ver-venv" python3-venv)")
+  fi
+  if "$PYTHON" - <<'EOF' 2>/dev/null
+import os, sys, sysconfig
+inc = sysconfig.get_paths()["include"]
+lib = os.path.join(sysconfig.get_config_var("LIBDIR") or "", sysconfig.get_config_var("LDLIBRARY") or "")
+sys.exit(0 if os.path.isfile(os.path.join(inc, "Python.h")) and os.path.isfile(lib) else 1)
+EOF
+  then
+    check "python $ver has Python.h and its shared libpython"
+  else
+    check "python $ver lacks Python.h or libpython (embedding needs both)"
+    apt_update; need_pkgs+=("$(apt_pick "python$ver-dev" python3-dev)")
+  fi
+else
+  # Only in a dry run: python3 would have been installed above.
+  check "after installing $PYTHON: ensurepip and Python.h are probed with it, python3-venv/python3-dev installed if missing"
+fi
+apt_install "${need_pkgs[@]}"
+
+# 3. The virtual environment.  One without pip (made before python3-venv was there) is made
+#    again over itself, which adds pip and keeps what is installed.
+if [ -x "$VENV/bin/python" ] && "$VENV/bin/python" -m pip --version >/dev/null 2>&1; then
+  check "virtual environment $VENV found"
+elif dry; then
+  say "dry run: would create the virtual environment $VENV"
+else
   say "creating the virtual environment $VENV"
   "$PYTHON" -m venv "$VENV"
 fi
+if dry; then
+  say "dry run: would pip install ${PYCTRL_ROOT}[test,plot] into $VENV and build $PYCTRL_ROOT/build with CMake"
+  # shellcheck disable=SC2317  # 'exit' when run, 'return' when sourced
+  return 0 2>/dev/null || exit 0
+fi
 say "installing pyctrl into $VENV (pip install .)"
-"$VENV/bin/python" -m pip install -q --disable-pip-version-check "$PYCTRL_ROOT[test,plot]"
+"$VENV/bin/python" -m pip install -q --disable-pip-version-check "${PYCTRL_ROOT}[test,plot]"
 
 say "building the C parts and tests in $PYCTRL_ROOT/build"
 cmake -S "$PYCTRL_ROOT" -B "$PYCTRL_ROOT/build" -DPython_EXECUTABLE="$VENV/bin/python" >/dev/null
