@@ -74,6 +74,35 @@ PYCTRL_API const char *pyctrl_last_error(void);
  */
 PYCTRL_API void pyctrl_free(pyctrl_controller *c);
 
+/*
+ * Interrupting a controller (csrc/lib/interrupt.c).  For hosts that own
+ * SIGINT/SIGTERM (pyctrl-sim): libpyctrl starts Python without its signal
+ * handlers, so without these a controller that sleeps or loops in
+ * exchange() cannot be stopped by the host's signal handler.
+ */
+
+/**
+ * Make pyctrl_interrupt() work: Python's own SIGINT handler becomes
+ * signal.default_int_handler (KeyboardInterrupt), while the process's C
+ * handler stays the host's.  Call once, from the main thread, after the
+ * first pyctrl_new().
+ *
+ * @return 0, or -1 if there is no interpreter or this is not the main thread.
+ */
+PYCTRL_API int pyctrl_interrupt_prepare(void);
+
+/**
+ * Async-signal-safe; meant for the host's SIGINT/SIGTERM handler.  Python
+ * code running in the main thread raises KeyboardInterrupt at its next
+ * bytecode, and a time.sleep() there that the signal woke returns at once
+ * with it (the exchange then fails with that error).  Does nothing before
+ * pyctrl_interrupt_prepare().
+ */
+PYCTRL_API void pyctrl_interrupt(void);
+
+/** Drop an interrupt that no Python code has seen yet (main thread; takes the GIL). */
+PYCTRL_API void pyctrl_interrupt_discard(void);
+
 #ifdef __cplusplus
 }
 #endif

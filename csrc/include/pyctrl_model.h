@@ -62,6 +62,22 @@ typedef struct pyctrl_model_var {
 } pyctrl_model_var;
 
 /**
+ * The values a parameter or a command (an input the controller sets) may
+ * take, inclusive of max, and of min unless min_open.  A name ending in
+ * '*' covers every variable whose name starts with what precedes it
+ * ("dhw_cmd[*").  Parameters outside their range are refused before a run
+ * starts; commands outside it are saturated by the model (as actuators
+ * do) and reported; see csrc/sim/ranges.c for the defaults by unit that
+ * apply to parameters a model does not list.
+ */
+typedef struct pyctrl_model_range {
+    const char *name;
+    double min;
+    double max;
+    int min_open;
+} pyctrl_model_range;
+
+/**
  * A plant model: its sizes, variable table and equations.  Instances are
  * static const; nothing is allocated by a model.
  *
@@ -121,6 +137,10 @@ typedef struct pyctrl_model {
      *  that it is banded (e.g. many decoupled units, unit-major), 0 for a
      *  dense Jacobian.  Lets the harness use a banded direct solver. */
     int half_bandwidth;
+
+    /** Ranges of parameters and commands (see pyctrl_model_range), or NULL. */
+    const pyctrl_model_range *ranges;
+    int n_ranges;
 } pyctrl_model;
 
 /* ---- registry and helpers (csrc/models/registry.c); not exported ---- */

@@ -117,6 +117,70 @@ PYCTRL_SIM_API const char *pyctrl_sim_model_name(int i);
  */
 PYCTRL_SIM_API void pyctrl_sim_request_stop(void);
 
+/* ---- stopping, crashes and supervision (csrc/sim/signals.c, writers.c) ---- */
+
+/** Phases of a run, in pyctrl_sim_progress.phase. */
+#define PYCTRL_SIM_PHASE_IDLE 0
+#define PYCTRL_SIM_PHASE_SETUP 1     /* checking arguments, reading the model's files */
+#define PYCTRL_SIM_PHASE_CREATE 2    /* creating the controller */
+#define PYCTRL_SIM_PHASE_INTEGRATE 3 /* CVODE between samples */
+#define PYCTRL_SIM_PHASE_EXCHANGE 4  /* in the controller's exchange */
+#define PYCTRL_SIM_PHASE_FINISH 5    /* writing the results, freeing the controller */
+#define PYCTRL_SIM_PHASE_DONE 6      /* the run returned */
+
+/**
+ * What a run is doing, kept up to date by the run (a few stores per
+ * sample).  A supervising process that shares this memory (mmap) reads it
+ * after the run's process died to say where: the controller's target is
+ * the caller's, the time is the sample being exchanged or integrated to.
+ */
+typedef struct pyctrl_sim_progress {
+    volatile int phase;            /* PYCTRL_SIM_PHASE_* */
+    volatile int rows;             /* rows written to the output so far */
+    volatile double time;          /* simulation time of the phase, s */
+    volatile double last_row_time; /* time of the last row written, s */
+} pyctrl_sim_progress;
+
+/** Where the runs of this process report their progress; NULL stops reporting. */
+PYCTRL_SIM_API void pyctrl_sim_set_progress(pyctrl_sim_progress *progress);
+
+/** Flags of pyctrl_sim_catch_signals(). */
+#define PYCTRL_SIM_SIGNALS_CHAIN 1     /* also call the handler installed before (a Python host's) */
+#define PYCTRL_SIM_SIGNALS_HARD_STOP 2 /* a second signal finishes the output file and exits 130 */
+
+/**
+ * Handle SIGINT and SIGTERM for the runs of this process (call from the
+ * main thread, which must also be the thread that runs them):
+ *  - the first signal stops the run at its next sample, and interrupts a
+ *    Python controller blocked in exchange() (KeyboardInterrupt at its
+ *    next bytecode, time.sleep() included); the run then returns
+ *    PYCTRL_SIM_ESTOPPED with the rows up to the last finished sample;
+ *  - with PYCTRL_SIM_SIGNALS_HARD_STOP, a second signal (0.2 s or more
+ *    after the first) renames the output file, with every row written so
+ *    far, into place and ends the process with status 130 at once;
+ *  - with PYCTRL_SIM_SIGNALS_CHAIN, the host's previous handler is called
+ *    too (a Python host then raises KeyboardInterrupt itself), and a
+ *    signal left to its default action is not caught.
+ * Returns 0, or -1 if already caught.
+ */
+PYCTRL_SIM_API int pyctrl_sim_catch_signals(int flags);
+
+/** Put the previous handlers back; the signal count starts again from 0. */
+PYCTRL_SIM_API void pyctrl_sim_release_signals(void);
+
+/** Signals counted since pyctrl_sim_catch_signals() (repeats within 0.2 s count once). */
+PYCTRL_SIM_API int pyctrl_sim_signal_count(void);
+
+/**
+ * Finish the output file of a run whose process (pid) died: its temporary
+ * file (output + ".<pid>.tmp") loses a partial last row, gets a valid
+ * header, is fsynced and renamed to output.
+ *
+ * @param t_last  <- time of the last row kept, if not NULL and there is one
+ * @return the number of rows kept, or -1 (no such file, or not readable)
+ */
+PYCTRL_SIM_API long pyctrl_sim_recover_output(const char *output, long pid, double *t_last);
+
 #ifdef __cplusplus
 }
 #endif

@@ -24,6 +24,8 @@ add_library(pyctrl_sim SHARED
   spawn_controller.c
   flatjson.c
   writers.c
+  signals.c
+  ranges.c
   $<TARGET_OBJECTS:pyctrl_models>)
 target_include_directories(pyctrl_sim
   PUBLIC ${PROJECT_SOURCE_DIR}/csrc/include

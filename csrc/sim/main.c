@@ -6,10 +6,21 @@
  * Results go only to the --output file, never to stdout, so that Python
  * controllers printing to stdout cannot corrupt them.
  *
+ * The run happens in a child process, watched by this one (supervise()):
+ * a controller can end its process in ways no code in it sees
+ * (os._exit(), a segfault, abort(), the OOM killer).  The two share a
+ * pyctrl_sim_progress page, so the supervisor can say which controller
+ * ended it, when and in which phase, finish the output file from the rows
+ * on disk, and exit non-zero.  It passes signals on to the child once
+ * each, and kills it if it has not stopped 5 s after the second (or at the
+ * third).  PYCTRL_SIM_NO_SUPERVISOR=1 runs in one process.
+ *
  * SPDX-License-Identifier: BSD-3-Clause
  */
 /* sigaction and clock_gettime are POSIX, not C99. */
 #define _POSIX_C_SOURCE 200809L
+/* strsignal, prctl */
+#define _GNU_SOURCE
 
 #include "pyctrl_sim.h"
 
@@ -19,7 +30,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
+#include <sys/types.h>
+#include <sys/wait.h>
 #include <time.h>
+#include <unistd.h>
 
 #define EXIT_RUN_FAILED 1
 #define EXIT_USAGE 2
@@ -59,10 +75,164 @@ static const char usage[] =
     "Exit status: 0 success, 1 the run failed (controller or solver), 2 bad arguments,\n"
     "130 stopped by SIGINT/SIGTERM (the output file is complete up to the last sample).\n";
 
-static void on_signal(int sig)
+/* ---- the supervisor ---- */
+
+static volatile pid_t child_pid;
+static volatile sig_atomic_t supervisor_signals;
+
+static void supervisor_on_signal(int sig)
 {
-    (void)sig;
-    pyctrl_sim_request_stop();
+    int saved_errno = errno;
+    pid_t pid = child_pid;
+    if (pid > 0) {
+        if (sig == SIGALRM) {
+            kill(pid, SIGKILL); /* it did not stop within 5 s of the second signal */
+        } else {
+            supervisor_signals = supervisor_signals + 1;
+            if (supervisor_signals >= 3) {
+                kill(pid, SIGKILL);
+            } else {
+                kill(pid, sig);
+                if (supervisor_signals == 2) {
+                    alarm(5);
+                }
+            }
+        }
+    }
+    errno = saved_errno;
+}
+
+/* "during the exchange at t=3600 s", "while creating the controller (t=0 s)" */
+static void phase_text(const pyctrl_sim_progress *pr, char *buf, size_t cap)
+{
+    const char *what;
+    int at = 0;
+    switch (pr->phase) {
+    case PYCTRL_SIM_PHASE_SETUP: what = "while setting up the model"; break;
+    case PYCTRL_SIM_PHASE_CREATE: what = "while creating the controller"; break;
+    case PYCTRL_SIM_PHASE_INTEGRATE: what = "while integrating to"; at = 1; break;
+    case PYCTRL_SIM_PHASE_EXCHANGE: what = "during the exchange at"; at = 1; break;
+    case PYCTRL_SIM_PHASE_FINISH: what = "while writing the results and closing the controller"; break;
+    case PYCTRL_SIM_PHASE_DONE: what = "after the run had finished"; break;
+    default: what = "before the run started"; break;
+    }
+    snprintf(buf, cap, at ? "%s t=%.17g s" : "%s (t=%.17g s)", what, pr->time);
+}
+
+/* What is left of the output after the child died: finish it and say so. */
+static void report_output(const char *output, pid_t pid, const pyctrl_sim_progress *pr)
+{
+    double t_last = NAN;
+    long rows;
+    if (output == NULL || output[0] == '\0') {
+        return;
+    }
+    rows = pyctrl_sim_recover_output(output, (long)pid, &t_last);
+    if (rows < 0) {
+        /* Finished by the child itself (second signal), or never started. */
+        if (pr->rows > 0) {
+            fprintf(stderr, "pyctrl-sim: %s holds the %d rows up to t=%.17g s\n", output, pr->rows,
+                    pr->last_row_time);
+        }
+        return;
+    }
+    if (rows > 0 && isfinite(t_last)) {
+        fprintf(stderr, "pyctrl-sim: %s holds the %ld rows up to t=%.17g s\n", output, rows, t_last);
+    } else {
+        fprintf(stderr, "pyctrl-sim: %s holds no rows\n", output);
+    }
+}
+
+/*
+ * Fork the run.  Returns -1 in the child (which goes on to run), else the
+ * exit status for the supervisor.  A failed fork runs unsupervised.
+ */
+static int supervise(const char *model, const char *controller, const char *output, pyctrl_sim_progress **shared)
+{
+    sigset_t block, old;
+    struct sigaction sa;
+    pyctrl_sim_progress *pr;
+    pid_t parent = getpid(), pid;
+    int status = 0, phase;
+    char where[128];
+
+    pr = mmap(NULL, sizeof *pr, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+    if (pr == MAP_FAILED) {
+        return -1;
+    }
+    memset(pr, 0, sizeof *pr);
+    /* Held until each side has its handlers: none is lost in between. */
+    sigemptyset(&block);
+    sigaddset(&block, SIGINT);
+    sigaddset(&block, SIGTERM);
+    sigprocmask(SIG_BLOCK, &block, &old);
+    pid = fork();
+    if (pid < 0) {
+        sigprocmask(SIG_SETMASK, &old, NULL);
+        munmap(pr, sizeof *pr);
+        return -1;
+    }
+    if (pid == 0) {
+        /* The child dies with its supervisor (stopping cleanly): no orphan
+         * goes on writing after a kill -9 of the process the user knows. */
+        prctl(PR_SET_PDEATHSIG, SIGTERM);
+        if (getppid() != parent) {
+            _exit(EXIT_INTERRUPTED);
+        }
+        *shared = pr;
+        pyctrl_sim_set_progress(pr);
+        pyctrl_sim_catch_signals(PYCTRL_SIM_SIGNALS_HARD_STOP);
+        sigprocmask(SIG_SETMASK, &old, NULL);
+        return -1;
+    }
+    child_pid = pid;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = supervisor_on_signal;
+    sigemptyset(&sa.sa_mask);
+    /* A signal the caller ignores (a background job's SIGINT) stays
+     * ignored, here as in the child. */
+    {
+        struct sigaction now;
+        if (sigaction(SIGINT, NULL, &now) == 0 && now.sa_handler != SIG_IGN) {
+            sigaction(SIGINT, &sa, NULL);
+        }
+        if (sigaction(SIGTERM, NULL, &now) == 0 && now.sa_handler != SIG_IGN) {
+            sigaction(SIGTERM, &sa, NULL);
+        }
+    }
+    sigaction(SIGALRM, &sa, NULL);
+    sigprocmask(SIG_SETMASK, &old, NULL);
+    while (waitpid(pid, &status, 0) < 0) {
+        if (errno != EINTR) {
+            fprintf(stderr, "pyctrl-sim: waiting for the run failed: %s\n", strerror(errno));
+            return EXIT_RUN_FAILED;
+        }
+    }
+    alarm(0);
+    child_pid = 0;
+    phase = pr->phase;
+    phase_text(pr, where, sizeof where);
+    if (WIFEXITED(status) && phase == PYCTRL_SIM_PHASE_DONE) {
+        return WEXITSTATUS(status); /* the run ended and said why itself */
+    }
+    if (supervisor_signals >= 2 || (supervisor_signals >= 1 && WIFEXITED(status) &&
+                                    WEXITSTATUS(status) == EXIT_INTERRUPTED)) {
+        fprintf(stderr, "pyctrl-sim: stopped hard on a second signal, %s\n", where);
+        report_output(output, pid, pr);
+        return EXIT_INTERRUPTED;
+    }
+    if (WIFSIGNALED(status)) {
+        int sig = WTERMSIG(status);
+        fprintf(stderr, "pyctrl-sim: the run of model %s under controller %s was killed by signal %d (%s) %s\n",
+                model, controller, sig, strsignal(sig), where);
+    } else {
+        fprintf(stderr,
+                "pyctrl-sim: controller %s ended the process (exit status %d, e.g. os._exit() or exit()) %s, "
+                "before the run of model %s finished\n",
+                controller, WEXITSTATUS(status), where, model);
+    }
+    report_output(output, pid, pr);
+    return EXIT_RUN_FAILED;
 }
 
 static int usage_error(const char *fmt, const char *a, const char *b)
@@ -121,7 +291,8 @@ int main(int argc, char **argv)
     char *params = NULL;
     size_t params_len = 0;
     pyctrl_sim_result *result = NULL;
-    struct sigaction sa;
+    pyctrl_sim_progress *shared = NULL;
+    const char *no_supervisor = getenv("PYCTRL_SIM_NO_SUPERVISOR");
     double t_begin;
     int status = EXIT_USAGE;
     int i, rc;
@@ -269,14 +440,18 @@ int main(int argc, char **argv)
         goto cleanup;
     }
 
-    /* A flag, not an exit: the run stops at the next sample with a
-     * complete file.  No SA_RESTART so that blocking writes see EINTR
-     * rather than stalling the stop. */
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    if (no_supervisor == NULL || no_supervisor[0] == '\0' || strcmp(no_supervisor, "0") == 0) {
+        status = supervise(model, controller, output, &shared);
+        if (status >= 0) {
+            goto cleanup;
+        }
+    }
+    /* The first signal stops the run at the next sample with a complete
+     * file (and interrupts a Python controller); a second one finishes
+     * the file at once and exits 130 (signals.c). */
+    if (shared == NULL) {
+        pyctrl_sim_catch_signals(PYCTRL_SIM_SIGNALS_HARD_STOP);
+    }
 
     t_begin = now_seconds();
     /* Without --start-time, a run from a state file starts at its time. */

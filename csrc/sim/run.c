@@ -24,6 +24,7 @@
 #include "pyctrl_sim.h"
 
 #include "integrator.h"
+#include "pyctrl.h"
 #include "pyctrl_model.h"
 #include "sim_internal.h"
 #include "state_file.h"
@@ -80,9 +81,59 @@ typedef struct sim_state {
 
 static volatile sig_atomic_t stop_requested;
 
+/* Where the run reports what it does; a private copy unless a supervisor
+ * shares one (pyctrl_sim_set_progress), so the loop never tests for NULL. */
+static pyctrl_sim_progress own_progress;
+static pyctrl_sim_progress *progress = &own_progress;
+
 void pyctrl_sim_request_stop(void)
 {
     stop_requested = 1;
+}
+
+void pyctrl_sim_set_progress(pyctrl_sim_progress *p)
+{
+    progress = p != NULL ? p : &own_progress;
+}
+
+/* A settings error is bad input (exit 2), not a failing controller: the
+ * Python side raises SettingsError (or a class rejects a keyword), the
+ * native controllers say "settings". */
+static int is_settings_error(const sim_controller_ops *ops, const char *message)
+{
+    if (strcmp(ops->kind, "python") == 0) {
+        return strstr(message, "SettingsError: ") != NULL ||
+               strstr(message, "got an unexpected keyword argument") != NULL;
+    }
+    return strstr(message, "settings") != NULL;
+}
+
+/* After the exchange: a command the model cannot take.  Non-finite
+ * commands stop the run (-1, message set); commands outside their range
+ * are saturated by the model and reported once per command. */
+static int check_commands(const pyctrl_model *m, const char *controller, double t, const double *cy,
+                          const pyctrl_model_range *ranges, const int *has_range, int *warned)
+{
+    int i;
+    for (i = 0; i < m->n_commands; i++) {
+        const pyctrl_model_var *v = pyctrl_model_var_at(m, PYCTRL_INPUT, m->commands[i]);
+        if (!isfinite(cy[i])) {
+            sim_set_error("pyctrl-sim: controller %s at t=%.17g s set command %s = %g, which model %s cannot "
+                          "take (allowed: a number in its range)",
+                          controller, t, v->name, cy[i], m->name);
+            return -1;
+        }
+        if (has_range[i] && !warned[i] && !sim_range_contains(&ranges[i], cy[i])) {
+            char text[80];
+            sim_range_text(&ranges[i], text, sizeof text);
+            fprintf(stderr,
+                    "pyctrl-sim: warning: controller %s at t=%.17g s set command %s = %g, outside its range %s; "
+                    "model %s saturates it (further warnings for %s suppressed)\n",
+                    controller, t, v->name, cy[i], text, m->name, v->name);
+            warned[i] = 1;
+        }
+    }
+    return 0;
 }
 
 const char *pyctrl_sim_last_error(void)
@@ -350,8 +401,15 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
     int started = 0, have_controller;
     int i, ncols_max, jumped;
     char err[1024];
+    pyctrl_model_range *command_ranges = NULL;
+    int *command_has_range = NULL, *command_warned = NULL;
+    int python_controller = 0;
 
     memset(&s, 0, sizeof s);
+    progress->phase = PYCTRL_SIM_PHASE_SETUP;
+    progress->rows = 0;
+    progress->time = start_time;
+    progress->last_row_time = start_time;
     sim_clear_error();
     if (result != NULL) {
         *result = NULL;
@@ -411,6 +469,9 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
     if (apply_params(m, s.p, s.strings, s.string_store, params) != 0) {
         goto cleanup;
     }
+    if (sim_check_parameters(m, s.p) != 0) {
+        goto cleanup;
+    }
 
     if (!isfinite(start_time) || !isfinite(stop_time)) {
         sim_set_error("pyctrl-sim: --start-time and --stop-time must be finite, got %g and %g", start_time, stop_time);
@@ -454,8 +515,12 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
     s.param_names = calloc((size_t)m->n_params + 1, sizeof *s.param_names);
     s.param_descriptions = calloc((size_t)m->n_params + 1, sizeof *s.param_descriptions);
     r = calloc(1, sizeof *r);
+    command_ranges = calloc((size_t)m->n_commands + 1, sizeof *command_ranges);
+    command_has_range = calloc((size_t)m->n_commands + 1, sizeof *command_has_range);
+    command_warned = calloc((size_t)m->n_commands + 1, sizeof *command_warned);
     if (s.out == NULL || s.cu == NULL || s.cy == NULL || s.columns == NULL || s.descriptions == NULL ||
-        s.param_names == NULL || s.param_descriptions == NULL || r == NULL) {
+        s.param_names == NULL || s.param_descriptions == NULL || r == NULL || command_ranges == NULL ||
+        command_has_range == NULL || command_warned == NULL) {
         sim_set_error("pyctrl-sim: out of memory setting up model %s", m->name);
         goto cleanup;
     }
@@ -476,6 +541,10 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
         s.param_names[i] = v->name;
         s.param_descriptions[i] = v->description;
     }
+    for (i = 0; i < m->n_commands; i++) {
+        command_has_range[i] =
+            sim_range_of(m, pyctrl_model_var_at(m, PYCTRL_INPUT, m->commands[i]), &command_ranges[i]);
+    }
 
     if (m->setup != NULL) {
         err[0] = '\0';
@@ -485,11 +554,12 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
         }
     }
 
-    /* The output is opened before the controller and the solver exist, so
-     * that a bad path fails fast without starting Python. */
+    /* The output's temporary file is created before the controller and the
+     * solver exist, so that a bad path fails fast without starting Python;
+     * the output itself is replaced only once the run has started. */
     if (output != NULL && output[0] != '\0') {
         writer = sim_writer_open(output, r->cols, r->names, s.descriptions, m->n_params, s.param_names,
-                                 s.param_descriptions, s.p);
+                                 s.param_descriptions, s.p, start_time);
         if (writer == NULL) {
             goto cleanup;
         }
@@ -516,12 +586,23 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
 
     /* -- controller (initialisation, like the ExternalObject constructor) -- */
     if (have_controller) {
+        progress->phase = PYCTRL_SIM_PHASE_CREATE;
         ctrl = ops->create(controller, settings, m->n_measurements, m->n_commands);
         if (ctrl == NULL) {
+            if (is_settings_error(ops, sim_get_error())) {
+                rc = PYCTRL_SIM_EINVAL;
+            }
             goto cleanup;
+        }
+        python_controller = strcmp(ops->kind, "python") == 0;
+        /* pyctrl-sim owns the signals: let its handler reach a Python
+         * controller that sleeps or loops (see signals.c). */
+        if (python_controller && sim_signals_own_python()) {
+            pyctrl_interrupt_prepare();
         }
     }
     started = 1;
+    progress->phase = PYCTRL_SIM_PHASE_INTEGRATE;
 
     /* -- samples -- */
     t_prev = start_time;
@@ -531,6 +612,7 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
         if (t_k > stop_time) {
             t_k = stop_time; /* only within the rounding slack above */
         }
+        progress->time = t_k;
         if (t_k > t_prev && sim_integrator_advance(integ, t_k) != 0) {
             sim_set_error("pyctrl-sim: %s", sim_integrator_error(integ));
             goto cleanup;
@@ -544,15 +626,32 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
             for (i = 0; i < m->n_measurements; i++) {
                 s.cu[i] = s.out[m->measurements[i]];
             }
-            if (ops->exchange(ctrl, t_k, s.cu, m->n_measurements, s.cy, m->n_commands) != 0) {
+            progress->phase = PYCTRL_SIM_PHASE_EXCHANGE;
+            sim_in_python_exchange = python_controller;
+            i = ops->exchange(ctrl, t_k, s.cu, m->n_measurements, s.cy, m->n_commands);
+            sim_in_python_exchange = 0;
+            progress->phase = PYCTRL_SIM_PHASE_INTEGRATE;
+            if (i != 0) {
                 /* A native controller's message lives in the buffer that
                  * sim_set_error writes: copy it out first. */
                 char why[12288];
                 snprintf(why, sizeof why, "%s", ops->last_error());
+                if (stop_requested) {
+                    /* The signal interrupted the controller (KeyboardInterrupt):
+                     * that is the stop, not a controller failure. */
+                    sim_set_error("pyctrl-sim: stopped on request at t=%.17g, in the controller's exchange "
+                                  "(results are complete up to the sample before)",
+                                  t_k);
+                    rc = PYCTRL_SIM_ESTOPPED;
+                    goto cleanup;
+                }
                 sim_set_error("pyctrl-sim: controller %s failed at t=%.17g: %s", controller, t_k, why);
                 goto cleanup;
             }
             r->exchanges++;
+            if (check_commands(m, controller, t_k, s.cy, command_ranges, command_has_range, command_warned) != 0) {
+                goto cleanup;
+            }
             for (i = 0; i < m->n_commands; i++) {
                 /* != also catches a NaN command: that restarts too. */
                 if (!(s.u[m->commands[i]] == s.cy[i])) {
@@ -572,6 +671,8 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
         if (writer != NULL && sim_writer_row(writer, row) != 0) {
             goto cleanup;
         }
+        progress->rows = r->rows;
+        progress->last_row_time = t_k;
         /* An input jumped: the right-hand side is discontinuous at t_k, so
          * the BDF history is invalid and CVODE must restart (what a
          * Modelica tool does after an event).  If every input kept its
@@ -603,6 +704,8 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
         if (writer != NULL && sim_writer_row(writer, row) != 0) {
             goto cleanup;
         }
+        progress->rows = r->rows;
+        progress->last_row_time = stop_time;
     }
     /* The state to continue from: the integrator's time is stop_time here
      * (or the last sample, when they coincide within rounding). */
@@ -613,23 +716,34 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
     rc = PYCTRL_SIM_OK;
 
 cleanup:
+    progress->phase = PYCTRL_SIM_PHASE_FINISH;
     if (ctrl != NULL) {
+        /* An interrupt that reached Python after the exchange returned
+         * would otherwise surface in the controller's close(). */
+        if (python_controller && sim_python_interrupted) {
+            pyctrl_interrupt_discard();
+        }
         ops->destroy(ctrl);
     }
+    sim_python_interrupted = 0;
     if (integ != NULL && r != NULL) {
         add_counters(integ, r);
     }
     if (writer != NULL) {
-        /* Keep what was computed, also after a failure (.mat: only if
-         * there is at least one row; an empty trajectory helps nobody). */
-        if (r != NULL && r->rows > 0) {
-            if (sim_writer_close(writer, r->data, r->rows) != 0 && rc == PYCTRL_SIM_OK) {
+        /* A run that started replaces the output with what it computed,
+         * also after a failure or a stop, so that no earlier result is
+         * left looking current; one that did not start leaves it alone. */
+        if (started) {
+            if (sim_writer_close(writer) != 0 && (rc == PYCTRL_SIM_OK || rc == PYCTRL_SIM_ESTOPPED)) {
                 rc = PYCTRL_SIM_EFAIL;
             }
         } else {
             sim_writer_abort(writer);
         }
     }
+    free(command_ranges);
+    free(command_has_range);
+    free(command_warned);
     sim_integrator_free(integ);
     free(s.p);
     free(s.u);
@@ -648,6 +762,7 @@ cleanup:
         m->teardown(s.data);
     }
     stop_requested = 0;
+    progress->phase = PYCTRL_SIM_PHASE_DONE;
     if (result != NULL && started) {
         *result = r;
     } else {

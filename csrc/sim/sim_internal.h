@@ -9,6 +9,7 @@
 #define PYCTRL_SIM_INTERNAL_H
 
 #include <stdarg.h>
+#include <signal.h>
 #include <stddef.h>
 
 /* ---- error.c ---- */
@@ -67,20 +68,55 @@ int sim_json_parse_flat(const char *who, const char *text, sim_json_member *out,
 
 typedef struct sim_writer sim_writer;
 
-/* Opens path (.csv: the file itself; .mat: path + ".tmp").  Returns NULL
- * with sim_set_error() if the file cannot be created. */
+/* Opens FILE.<pid>.tmp next to path (.csv or .mat by path's suffix) and
+ * writes the header (.mat: t0 is the start time).  Returns NULL with
+ * sim_set_error() if it cannot be created; path itself is not touched. */
 sim_writer *sim_writer_open(const char *path, int ncols, const char *const *names,
                             const char *const *descriptions, int nparams,
                             const char *const *param_names, const char *const *param_descriptions,
-                            const double *param_values);
-/* Called once per row; the CSV writer writes and flushes it, the .mat
- * writer writes nothing until close (it needs the row count first). */
+                            const double *param_values, double t0);
+/* One row, written through to the file (one write(2)). */
 int sim_writer_row(sim_writer *w, const double *row);
-/* Writes what is pending (the .mat file from all rows, then renames
- * FILE.tmp to FILE) and frees w.  Returns 0 or -1 with sim_set_error().
- * NULL-safe. */
-int sim_writer_close(sim_writer *w, const double *rows, int nrows);
-/* Closes without producing a result file (.mat: removes FILE.tmp). */
+/* Finalises the temporary file, fsyncs it and renames it to path; frees
+ * w.  Returns 0 or -1 with sim_set_error().  NULL-safe. */
+int sim_writer_close(sim_writer *w);
+/* Removes the temporary file and frees w: path keeps what it held. */
 void sim_writer_abort(sim_writer *w);
+
+/* The temporary name of path for process pid: "<path>.<pid>.tmp". */
+int sim_output_tmp_path(const char *path, long pid, char *out, size_t cap);
+/* Finalise tmp_path (cut a partial row, fix the .mat header), fsync it and
+ * rename it to path.  Async-signal-safe if t_last is NULL.  Rows, or -1. */
+long sim_output_recover(const char *tmp_path, const char *path, double *t_last);
+/* For the second-signal handler: finish the open writer's file from what
+ * is on disk.  Async-signal-safe.  Rows, or -1 if none is open. */
+long sim_writer_emergency_close(void);
+/* The final path of the open writer, or NULL. */
+const char *sim_writer_active_path(void);
+
+/* ---- ranges.c: allowed values of parameters and commands ---- */
+
+struct pyctrl_model;
+struct pyctrl_model_var;
+struct pyctrl_model_range;
+/* The range of v (the model's row, else its unit's default); 0 if any
+ * finite value goes. */
+int sim_range_of(const struct pyctrl_model *m, const struct pyctrl_model_var *v, struct pyctrl_model_range *out);
+int sim_range_contains(const struct pyctrl_model_range *r, double x);
+/* "[0, 1]", "(0, inf]" */
+void sim_range_text(const struct pyctrl_model_range *r, char *buf, size_t cap);
+/* -1 with sim_set_error() naming the first parameter outside its range. */
+int sim_check_parameters(const struct pyctrl_model *m, const double *p);
+
+/* ---- signals.c ---- */
+
+/* Set by run.c around a libpyctrl exchange, read by the signal handler. */
+extern volatile sig_atomic_t sim_in_python_exchange;
+/* Set by the handler when it interrupted Python (run.c then discards a
+ * KeyboardInterrupt that no exchange consumed). */
+extern volatile sig_atomic_t sim_python_interrupted;
+/* 1 if pyctrl_sim_catch_signals() was called without CHAIN: the run must
+ * prepare libpyctrl's interrupt after creating a Python controller. */
+int sim_signals_own_python(void);
 
 #endif /* PYCTRL_SIM_INTERNAL_H */

@@ -19,6 +19,21 @@ enum { X_E_HEAT = BLD_NX, N_X };
 enum { U_Y1, U_Y2, U_Y3, N_U };
 enum { O_Q1 = BLD_NO, O_Q2, O_Q3, O_E_HEAT, O_U, N_O };
 
+/* Ranges beyond the defaults by unit of csrc/sim/ranges.c (quantities
+ * that must be > 0 or >= 0, temperatures within -100..200 degC). */
+#define BLD_RANGE_ROWS                                                                                        \
+    {"g_win", 0.0, 1.0, 0}, {"alpha_wall", 0.0, 1.0, 0}, {"alpha_roof", 0.0, 1.0, 0}, {"albedo", 0.0, 1.0, 0}, \
+    {"weather_clearness", 0.0, 1.0, 0}, {"weather_T_year_amp", 0.0, 50.0, 0},                              \
+    {"weather_T_day_amp", 0.0, 50.0, 0}, {"weather_latitude", -90.0, 90.0, 0},                             \
+    {"weather_longitude", -180.0, 180.0, 0}, {"weather_time_zone", -12.0, 14.0, 0},                        \
+    {"zone_width", 0.0, 1000.0, 1}, {"zone_depth", 0.0, 1000.0, 1}, {"zone_height", 0.0, 100.0, 1}
+
+/* Heater commands: 0 (off) .. 1 (Q_nom); heater_power() saturates others. */
+static const pyctrl_model_range building_ranges[] = {
+    BLD_RANGE_ROWS,
+    {"y1", 0.0, 1.0, 0}, {"y2", 0.0, 1.0, 0}, {"y3", 0.0, 1.0, 0},
+};
+
 static const pyctrl_model_var building_vars[] = {
     BLD_PARAM_ROWS
     BLD_STATE_ROWS
@@ -111,4 +126,5 @@ const pyctrl_model pyctrl_model_building = {
      * rows may fall outside the band: Newton converges on the thermal
      * states and the accumulators follow in the same iteration. */
     BLD_HALF_BANDWIDTH,
+    building_ranges, (int)(sizeof building_ranges / sizeof building_ranges[0]),
 };

@@ -73,6 +73,22 @@ enum { O_Q_RAD1 = BLD_NO, O_Q_RAD2, O_Q_RAD3, O_Q_GEN, O_T_GEN, O_T_SUPPLY, O_T_
     {"rad" #z ".T[2]", PYCTRL_STATE, X_RAD + ((z) - 1) * NR + 1, "degC", 40.0, "Radiator zone " #z ", segment 2"},     \
     {"rad" #z ".T[3]", PYCTRL_STATE, X_RAD + ((z) - 1) * NR + 2, "degC", 40.0, "Radiator zone " #z ", segment 3 (outlet)"},
 
+/* Ranges beyond the defaults by unit of csrc/sim/ranges.c (quantities
+ * that must be > 0 or >= 0, temperatures within -100..200 degC). */
+#define HYD_BLD_RANGE_ROWS                                                                                        \
+    {"g_win", 0.0, 1.0, 0}, {"alpha_wall", 0.0, 1.0, 0}, {"alpha_roof", 0.0, 1.0, 0}, {"albedo", 0.0, 1.0, 0}, \
+    {"weather_clearness", 0.0, 1.0, 0}, {"weather_T_year_amp", 0.0, 50.0, 0},                              \
+    {"weather_T_day_amp", 0.0, 50.0, 0}, {"weather_latitude", -90.0, 90.0, 0},                             \
+    {"weather_longitude", -180.0, 180.0, 0}, {"weather_time_zone", -12.0, 14.0, 0},                        \
+    {"zone_width", 0.0, 1000.0, 1}, {"zone_depth", 0.0, 1000.0, 1}, {"zone_height", 0.0, 100.0, 1}
+
+/* Valve commands: 0 (closed) .. 1 (open); clamp01() saturates others. */
+static const pyctrl_model_range hydronic_ranges[] = {
+    HYD_BLD_RANGE_ROWS,
+    {"dT_gen", 0.0, 100.0, 1}, {"dT_nom", 0.0, 200.0, 1}, {"n_rad", 1.0, 2.0, 0},
+    {"y1", 0.0, 1.0, 0}, {"y2", 0.0, 1.0, 0}, {"y3", 0.0, 1.0, 0},
+};
+
 static const pyctrl_model_var hydronic_vars[] = {
     BLD_PARAM_ROWS
     HYD_PARAMS(HYD_ROW_)
@@ -278,4 +294,5 @@ const pyctrl_model pyctrl_model_hydronic = {
     /* Dense: the radiators couple the zone airs (far apart in the building
      * block) with the water states at the end. */
     0,
+    hydronic_ranges, (int)(sizeof hydronic_ranges / sizeof hydronic_ranges[0]),
 };

@@ -563,6 +563,17 @@ static int nbh_update(void *data, const double *p, double t, const double *x, co
     }
 }
 
+/* Beyond the defaults by unit (csrc/sim/ranges.c).  dhw_cmd is read as a
+ * switch (>= 0.5 charges), so a value outside 0..1 acts as 0 or 1. */
+static const pyctrl_model_range nbh_ranges[] = {
+    {"f_sol_air", 0.0, 1.0, 0}, {"f_int_air", 0.0, 1.0, 0}, {"FH_band", 0.0, 20.0, 1},
+    {"hx_first", 1.0, 10.0, 0}, {"dT_hx", 0.0, 50.0, 0}, {"dT_fh", 0.0, 50.0, 0},
+    {"mod_min", 0.0, 1.0, 0}, {"mod_restart", 0.0, 1.0, 0}, {"dT_lift_min", 0.0, 100.0, 1},
+    {"COP_max", 1.0, 20.0, 0}, {"V_source", 0.0, 1000.0, 1}, {"V_trip", 0.0, 1000.0, 1},
+    {"t_off", 0.0, 86400.0, 0}, {"A_sol", 0.0, 1000.0, 0},
+    {"dhw_cmd[*", 0.0, 1.0, 0},
+};
+
 const pyctrl_model pyctrl_model_neighborhood = {
     "neighborhood",
     "33 dwellings (zone, floor heating, DHW tank, heat pump, PV) on the IEEE 34-node LV feeder; "
@@ -578,4 +589,5 @@ const pyctrl_model pyctrl_model_neighborhood = {
     nbh_outputs,
     NBH_STEP, nbh_update,
     NBH_HALF_BANDWIDTH,
+    nbh_ranges, (int)(sizeof nbh_ranges / sizeof nbh_ranges[0]),
 };

@@ -4,6 +4,7 @@
  * sine.  Must stay identical to PyCtrl.Examples.HysteresisRoom in Modelica.
  *
  *   C_a*der(T_a) = (T_w - T_a)/R_aw + (T_out - T_a)/R_ao + Q_h*y
+ *   (y saturated to 0..1; the Modelica example only ever gives 0 or 1)
  *   C_w*der(T_w) = (T_a - T_w)/R_aw + (T_out - T_w)/R_wo
  *   T_out = T_out_mean + T_out_amp*sin(2*pi*(t - t_shift)/86400)
  *
@@ -45,12 +46,26 @@ static const pyctrl_model_var room_vars[] = {
     {"Q", PYCTRL_OUTPUT, O_Q, "W", 0.0, "Heat delivered by the heater, Q_h*y"},
 };
 
+/* The heater command is 0 (off) .. 1 (Q_h); others are saturated (heater_fraction). */
+static const pyctrl_model_range room_ranges[] = {
+    {"T_out_amp", 0.0, 100.0, 0},
+    {"t_shift", -1e9, 1e9, 0},
+    {"y", 0.0, 1.0, 0},
+};
+
 static const int room_measurements[] = {O_T_A};
 static const int room_commands[] = {U_Y};
 
 static double outdoor_temperature(const double *p, double t)
 {
     return p[P_T_OUT_MEAN] + p[P_T_OUT_AMP] * sin(TWO_PI * (t - p[P_T_SHIFT]) / SECONDS_PER_DAY);
+}
+
+/* The heater gives 0 .. Q_h: a command outside 0..1 saturates, as the
+ * building models' heaters do (the harness reports it). */
+static double heater_fraction(const double *u)
+{
+    return u[U_Y] < 0.0 ? 0.0 : (u[U_Y] > 1.0 ? 1.0 : u[U_Y]);
 }
 
 static int room_initial_state(const void *data, const double *p, double t0, double *x0)
@@ -68,7 +83,7 @@ static int room_derivatives(const void *data, const double *p, double t, const d
     const double T_a = x[X_T_A];
     const double T_w = x[X_T_W];
     const double T_out = outdoor_temperature(p, t);
-    dx[X_T_A] = ((T_w - T_a) / p[P_R_AW] + (T_out - T_a) / p[P_R_AO] + p[P_Q_H] * u[U_Y]) / p[P_C_A];
+    dx[X_T_A] = ((T_w - T_a) / p[P_R_AW] + (T_out - T_a) / p[P_R_AO] + p[P_Q_H] * heater_fraction(u)) / p[P_C_A];
     dx[X_T_W] = ((T_a - T_w) / p[P_R_AW] + (T_out - T_w) / p[P_R_WO]) / p[P_C_W];
     return 0;
 }
@@ -79,7 +94,7 @@ static int room_outputs(const void *data, const double *p, double t, const doubl
     out[O_T_A] = x[X_T_A];
     out[O_T_W] = x[X_T_W];
     out[O_T_OUT] = outdoor_temperature(p, t);
-    out[O_Q] = p[P_Q_H] * u[U_Y];
+    out[O_Q] = p[P_Q_H] * heater_fraction(u);
     return 0;
 }
 
@@ -97,4 +112,5 @@ const pyctrl_model pyctrl_model_room = {
     room_outputs,
     0.0, NULL, /* no discrete part */
     0,         /* dense Jacobian (2 states) */
+    room_ranges, (int)(sizeof room_ranges / sizeof room_ranges[0]),
 };
