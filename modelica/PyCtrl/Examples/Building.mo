@@ -5,7 +5,6 @@ model Building "Three-zone building with 150 thermal states and an ideal heater 
   // (csrc/models/building/model.c): same parameters, equations and weather,
   // so the two can be compared sample by sample (tests/test_omc_twins.py).
   extends PyCtrl.Examples.BaseClasses.PartialThreeZoneBuilding;
-  parameter Real Q_nom(unit="W") = 2000.0 "Nominal heater power per zone (building model: Q = y * Q_nom)";
   parameter Real samplePeriod(unit="s") = 900 "Time between two calls of the controller";
 
   replaceable PyCtrl.Blocks.SampledController con(

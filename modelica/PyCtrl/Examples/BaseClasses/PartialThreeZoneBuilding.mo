@@ -24,6 +24,8 @@ partial model PartialThreeZoneBuilding "Three zones in a row with windows, multi
   parameter Real rho_cp_air(unit="J/(m3.K)") = 1200.0 "Volumetric heat capacity of air";
   parameter Real C_furn(unit="J/K") = 5.0e5 "Heat capacity of furniture and internal mass per zone";
   parameter Real G_furn(unit="W/K") = 150.0 "Conductance between zone air and furniture";
+  // Shared with hydronic (which does not use it), as in the C parameter list.
+  parameter Real Q_nom(unit="W") = 2000.0 "Nominal heater power per zone (building model: Q = y * Q_nom)";
   parameter Real T_ground(unit="degC") = 10.0 "Undisturbed ground temperature below the soil layer";
   parameter Real T_start(unit="degC") = 20.0
     "Initial zone air and furniture temperature (walls: steady profile to outside)";
