@@ -101,3 +101,71 @@ def test_embedded_uses_install_environment_and_cwd(tmp_path):
     import numpy as np
     data = np.genfromtxt(out, delimiter=",", names=True)
     assert np.all(data["y"][1:] == 1.0), "embedded sys.prefix differs from the install environment's"
+
+
+# ------------------------------------------------ PYCTRL_PYTHON naming nothing (issue 13)
+
+
+def _bad_python_cases(tmp_path):
+    plain = tmp_path / "not_executable"
+    plain.write_text("")
+    plain.chmod(0o644)
+    return {
+        "missing path": (str(tmp_path / "no" / "such" / "python"), "does not exist"),
+        "a folder": (str(tmp_path), "is not a file"),
+        "not executable": (str(plain), "is not executable"),
+        "bare name": ("pyctrl-no-such-python3", "is not found on PATH"),
+    }
+
+
+@pytest.mark.parametrize("case", ["missing path", "a folder", "not executable", "bare name"])
+def test_pyctrl_python_that_names_nothing_is_named(tmp_path, case):
+    """pyctrl-sim (a C host) with a wrong PYCTRL_PYTHON: the error names the variable and its value.
+
+    PYTHONPATH stays set (python/ and the fixtures are on it in the tests): before,
+    a wrong PYCTRL_PYTHON then went unnoticed, and without it the message was a
+    misleading "No module named 'pyctrl'"."""
+    try:
+        sim = _paths.sim_executable()
+    except FileNotFoundError as e:
+        pytest.skip(f"pyctrl-sim not built: {e}")
+    value, why = _bad_python_cases(tmp_path)[case]
+    env = dict(os.environ, PYCTRL_PYTHON=value)
+    p = subprocess.run([str(sim), "room", "--controller", "hysteresis", "--period", "900", "--stop-time", "3600",
+                        "--output", str(tmp_path / "r.csv")], cwd=tmp_path, env=env, capture_output=True,
+                       text=True, timeout=60)
+    assert p.returncode == 1, (p.returncode, p.stderr)
+    assert f"PYCTRL_PYTHON is '{value}', which {why}" in p.stderr, p.stderr
+    assert "No module named" not in p.stderr and "Traceback" not in p.stderr
+
+
+# ------------------------------------------------ libpyctrl's run path (issue 13)
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _runpath(path):
+    """The DT_RUNPATH (or DT_RPATH) entries of an ELF file, read with readelf (binutils)."""
+    import re
+    import shutil
+
+    readelf = shutil.which("readelf")
+    if readelf is None:
+        pytest.skip("readelf not found (Debian package binutils)")
+    out = subprocess.run([readelf, "-d", path], capture_output=True, text=True, check=True).stdout
+    m = re.search(r"Library (?:runpath|rpath): \[(.*)\]", out)
+    assert m, f"{path} has no RUNPATH: a Modelica tool's executable would not find libpython"
+    return m.group(1).split(":")
+
+
+@pytest.mark.parametrize("where", ["build", "modelica"])
+def test_libpyctrl_runpath_has_no_empty_entry(where):
+    """An empty entry in a run path means the current directory to the dynamic loader."""
+    path = {"build": str(LIB),
+            "modelica": os.path.join(ROOT, "modelica", "PyCtrl", "Resources", "Library", "linux64", "libpyctrl.so")}
+    path = path[where]
+    if not os.path.isfile(path):
+        pytest.skip(f"{path} not built")
+    entries = _runpath(path)
+    assert "" not in entries, f"{path}: RUNPATH {':'.join(entries)!r} has an empty entry"
+    assert "$ORIGIN" in entries, entries

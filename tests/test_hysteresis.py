@@ -174,3 +174,28 @@ def test_registered_under_its_short_name():
     for ep in metadata.entry_points(group=targets.ENTRY_POINT_GROUP):
         if ep.name == "hysteresis":
             assert ep.load() is Hysteresis
+
+
+@pytest.mark.parametrize("inputs", [[19.0], [19.0, 22.0]])
+def test_subclass_exchange_called_once_per_call(inputs):
+    """A subclass that overrides exchange (to count) sees each sample once, the first one too (issue 13)."""
+    from pyctrl_fixtures.omc import CountingHysteresis
+
+    h = CountingHysteresis()
+    for k in range(3):
+        h.exchange(float(k), np.array(inputs))
+    assert (h.calls, h.times) == (3, [0.0, 1.0, 2.0])
+
+
+def test_subclass_called_once_per_sample_through_libpyctrl():
+    """The same through pyctrl-sim's C loop and libpyctrl: one call per sample instant."""
+    import pyctrl
+    from pyctrl_fixtures.omc import CountingHysteresis
+
+    try:
+        r = pyctrl.simulate("room", "pyctrl_fixtures.omc:CountingHysteresis", {"low": 20, "high": 21},
+                            period=900, stop_time=86400)
+    except FileNotFoundError as e:
+        pytest.skip(f"libpyctrl_sim not built: {e}")
+    h = CountingHysteresis.last
+    assert h.calls == len(r["time"]) and h.times == list(r["time"])
