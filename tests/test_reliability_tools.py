@@ -149,14 +149,15 @@ def test_ctrl_c_stops_simulate_cleanly(tmp_path, controller, settings, period):
 
 # ------------------------------------------ bad Python targets via pyctrl-sim
 
+# Bad settings are bad input (exit 2, as the README says), a bad target a failing controller (1).
 SIM_BAD = [
     ("nocolon_not_registered", "", 1, "is neither 'package.module:Name' (no colon) nor a registered name"),
     ("pyctrl_fixtures.core:", "", 1, "must be 'package.module:Name'"),
     (":Counter", "", 1, "must be 'package.module:Name'"),
     ("pyctrl_no_such_package.sub:Thing", "", 1, "module 'pyctrl_no_such_package.sub' not found"),
-    ("hysteresis", "[1, 2]", 1, "settings must be a JSON object"),
-    ("hysteresis", "{\"low\": ", 1, "settings are not valid JSON"),
-    ("hysteresis", "{\"pyctrl_bogus\": 1}", 1, "unknown pyctrl setting 'pyctrl_bogus'"),
+    ("hysteresis", "[1, 2]", 2, "settings must be a JSON object"),
+    ("hysteresis", "{\"low\": ", 2, "settings are not valid JSON"),
+    ("hysteresis", "{\"pyctrl_bogus\": 1}", 2, "unknown pyctrl setting 'pyctrl_bogus'"),
     ("", "", 2, "--controller is required"),
 ]
 

@@ -91,6 +91,11 @@ void pyctrl_sim_request_stop(void)
     stop_requested = 1;
 }
 
+void sim_clear_stop_request(void)
+{
+    stop_requested = 0;
+}
+
 void pyctrl_sim_set_progress(pyctrl_sim_progress *p)
 {
     progress = p != NULL ? p : &own_progress;

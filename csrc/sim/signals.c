@@ -180,6 +180,8 @@ void pyctrl_sim_release_signals(void)
     }
     owned = 0;
     count = 0;
+    /* A signal after the run returned must not stop the next one. */
+    sim_clear_stop_request();
 }
 
 int pyctrl_sim_signal_count(void)

@@ -118,5 +118,7 @@ extern volatile sig_atomic_t sim_python_interrupted;
 /* 1 if pyctrl_sim_catch_signals() was called without CHAIN: the run must
  * prepare libpyctrl's interrupt after creating a Python controller. */
 int sim_signals_own_python(void);
+/* run.c: forget a stop request (one that came between two runs). */
+void sim_clear_stop_request(void);
 
 #endif /* PYCTRL_SIM_INTERNAL_H */

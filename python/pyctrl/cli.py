@@ -143,25 +143,45 @@ def _simulate_configure(parser):
     parser.add_argument("--param", "-p", type=_param, action="append", default=[], metavar="NAME=VALUE",
                         help="override a model parameter; repeat for several")
     parser.add_argument("--output", "-o", required=True, metavar="FILE",
-                        help="CSV file to write ('-' for standard output)")
+                        help="result file, .csv or .mat, replaced only when the run has started ('-': CSV on standard output)")
 
 
 def _simulate_run(args):
+    import signal
+
     from .errors import SimulationError
     from .simulate import simulate
 
     to_stdout = args.output == "-"
+
+    def on_term(signum, frame):
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    # SIGTERM stops the run as Ctrl-C does (the harness chains to this
+    # handler), instead of killing the process with the output unfinished.
+    previous = signal.signal(signal.SIGTERM, on_term)
     try:
         result = simulate(args.model, args.controller, args.settings,
                           period=args.period, stop_time=args.stop_time, start_time=args.start_time,
                           rtol=args.rtol, params=dict(args.param) or None,
-                          output=None if to_stdout else args.output)
+                          output=None if to_stdout else args.output, hard_stop=True)
     except SimulationError as e:
         print(f"pyctrl simulate: {e}", file=sys.stderr)
-        return 1
+        return 2 if getattr(e, "status", 1) == 2 else 1
     except FileNotFoundError as e:  # libpyctrl_sim not installed / built
         print(f"pyctrl simulate: {e}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt as e:
+        partial = getattr(e, "partial", None)
+        rows = 0 if partial is None else len(partial)
+        where = f" at t={partial.time[-1]:g} s" if rows else ""
+        kept = "" if to_stdout else f"; {args.output} holds the {rows} rows computed{where}"
+        print(f"pyctrl simulate: stopped by a signal{kept}", file=sys.stderr)
+        if to_stdout and partial is not None:
+            partial.to_csv(sys.stdout)
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     if to_stdout:
         result.to_csv(sys.stdout)
     return 0

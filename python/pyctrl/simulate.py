@@ -35,10 +35,16 @@ int pyctrl_sim_result_stats(const pyctrl_sim_result *r, long *steps, long *rhs_e
 const char *pyctrl_sim_last_error(void);
 const char *pyctrl_sim_describe(const char *model);
 void pyctrl_sim_request_stop(void);
+int pyctrl_sim_catch_signals(int flags);
+void pyctrl_sim_release_signals(void);
+int pyctrl_sim_signal_count(void);
 """
 
-#: pyctrl_sim_run's status for a run stopped by pyctrl_sim_request_stop().
+#: pyctrl_sim_run's status for a run stopped by pyctrl_sim_request_stop() or a signal.
 _ESTOPPED = 3
+#: pyctrl_sim_catch_signals() flags (csrc/include/pyctrl_sim.h).
+_SIGNALS_CHAIN = 1
+_SIGNALS_HARD_STOP = 2
 
 def _load():
     """Load libpyctrl_sim once per process; later calls reuse it."""
@@ -174,7 +180,7 @@ def _cstr(ffi, text, keep):
 
 
 def simulate(model, controller, settings=None, *, period, stop_time, start_time=0.0,
-             rtol=1e-6, params=None, output=None):
+             rtol=1e-6, params=None, output=None, hard_stop=False):
     """Simulate ``model`` under ``controller`` and return the :class:`Result`.
 
     model      name of a model compiled into pyctrl-sim, e.g. "room" (see :func:`describe`)
@@ -186,18 +192,24 @@ def simulate(model, controller, settings=None, *, period, stop_time, start_time=
     stop_time, start_time  in s
     rtol       CVODE relative tolerance
     params     model parameter overrides, {"name": value}
-    output     if given, the harness also writes the table there as CSV
+    output     if given, the harness also writes the table there (.csv or .mat),
+               through a temporary file renamed into place when the run ends:
+               a run that fails to start leaves an existing file alone
+    hard_stop  for command-line use: a second Ctrl-C (0.2 s or more after the
+               first) renames the output, with the rows so far, into place
+               and ends the process at once with status 130
 
     Raises pyctrl.errors.SimulationError with the harness' error text (for a
     failing Python controller: its exception and traceback); its ``partial``
     attribute holds the rows computed before the failure, or None.
 
-    Ctrl-C (KeyboardInterrupt) stops the run cleanly at its next sample
-    instant: the output file is complete up to there, and the
-    KeyboardInterrupt is raised again with a ``partial`` attribute holding
-    the rows computed so far (a Result, or None).  To make this possible the
-    harness runs in a helper thread while this one waits, so a Python
-    controller is called from that helper thread.
+    Ctrl-C (KeyboardInterrupt) stops the run at its next sample instant, or
+    at once if a Python controller is busy in exchange (a time.sleep or a
+    loop there raises the KeyboardInterrupt): the output file is complete up
+    to there, and KeyboardInterrupt is raised with a ``partial`` attribute
+    holding the rows computed so far (a Result, or None).  Called from the
+    main thread, the harness runs in it, so that a Python controller runs
+    where CPython delivers signals; the handlers in force (yours) still run.
     """
     ffi, lib = _load()
     settings_text = _settings_text(settings)
@@ -208,7 +220,7 @@ def simulate(model, controller, settings=None, *, period, stop_time, start_time=
     args = (_cstr(ffi, str(model), keep), _cstr(ffi, str(controller), keep), _cstr(ffi, settings_text, keep),
             float(start_time), float(stop_time), float(period), float(rtol),
             _cstr(ffi, params_text, keep), _cstr(ffi, output_text, keep), out)
-    rc, message, interrupt = _run_interruptibly(ffi, lib, args)
+    rc, message, interrupt = _run_interruptibly(ffi, lib, args, hard_stop)
     handle = out[0]
     result = None
     if handle != ffi.NULL:
@@ -222,62 +234,51 @@ def simulate(model, controller, settings=None, *, period, stop_time, start_time=
     if rc != 0:
         if not message:
             message = f"pyctrl.simulate: pyctrl_sim_run failed with code {rc} and gave no message"
-        raise SimulationError(message, partial=result if result is not None and len(result) else None)
+        error = SimulationError(message, partial=result if result is not None and len(result) else None)
+        # 2: bad input found before the run started (argument, parameter, settings).
+        error.status = rc
+        raise error
     if result is None:
         raise SimulationError("pyctrl.simulate: pyctrl_sim_run succeeded but returned no result")
     return result
 
 
-def _run_interruptibly(ffi, lib, args):
-    """pyctrl_sim_run(*args) in a helper thread; returns (rc, message, KeyboardInterrupt or None).
+def _run_interruptibly(ffi, lib, args, hard_stop):
+    """pyctrl_sim_run(*args); returns (rc, message, KeyboardInterrupt or None).
 
-    Python delivers Ctrl-C only to the main thread and only between
-    bytecodes, never inside a C call; running the C loop in a helper thread
-    keeps this thread in Python, waiting, where the KeyboardInterrupt
-    arrives.  It then asks the run to stop at its next sample and waits for
-    the rows written so far.  Further Ctrl-Cs while it winds down only
-    repeat the request: returning before the run has stopped would free the
-    buffers it still uses.
+    In the main thread the C handlers of pyctrl_sim_catch_signals() go in
+    front of Python's (and call them): the first signal asks the run to stop
+    at once, and Python's handler raises KeyboardInterrupt in a Python
+    controller's exchange, which the run counts as the stop.  With a C
+    controller no Python code runs until the C call returns; the
+    KeyboardInterrupt then comes right after it, and is caught here.
+    Elsewhere (another thread), signals are not this call's business.
     """
-    box = {}
-    # Waited on instead of Thread.join(): in Python 3.11 a join() that a
-    # KeyboardInterrupt interrupts can mark the thread finished while it
-    # still runs, and is_alive() would then lie.
-    done = threading.Event()
-
-    def work():
-        try:
-            box["rc"] = lib.pyctrl_sim_run(*args)
-            # The message is per thread: read it in the thread that ran.
-            box["message"] = _text(ffi, lib.pyctrl_sim_last_error()) if box["rc"] != 0 else ""
-        finally:
-            done.set()
-
-    worker = threading.Thread(target=work, name="pyctrl.simulate", daemon=True)
     interrupt = None
-    worker.start()
-    while True:
-        # The whole wait is inside the try: the KeyboardInterrupt can come
-        # at any bytecode, also in done.wait().
+    if threading.current_thread() is not threading.main_thread():
+        rc = lib.pyctrl_sim_run(*args)
+        return rc, _text(ffi, lib.pyctrl_sim_last_error()) if rc != 0 else "", None
+    rc = None
+    message = ""
+    signals = 0
+    lib.pyctrl_sim_catch_signals(_SIGNALS_CHAIN | (_SIGNALS_HARD_STOP if hard_stop else 0))
+    try:
         try:
-            # A timeout, so that a signal that reached another thread is
-            # still seen within a quarter second.
-            while not done.wait(0.25):
-                pass
-            break
+            rc = lib.pyctrl_sim_run(*args)
+            message = _text(ffi, lib.pyctrl_sim_last_error()) if rc != 0 else ""
         except KeyboardInterrupt as e:
-            if interrupt is None:
-                interrupt = e
-            if not done.is_set():
-                lib.pyctrl_sim_request_stop()
-    rc = box.get("rc", -1)
-    if interrupt is not None and rc != _ESTOPPED:
-        # The run ended on its own before it saw the request, which is then
-        # still pending and would stop the next run at its first sample;
-        # a call that fails its argument check clears it.
-        lib.pyctrl_sim_run(ffi.NULL, ffi.NULL, ffi.NULL, 0.0, 0.0, 0.0, 0.0, ffi.NULL, ffi.NULL, ffi.NULL)
-    worker.join()
-    return rc, box.get("message", "pyctrl.simulate: the harness thread ended without a status"), interrupt
+            interrupt = e
+    finally:
+        signals = lib.pyctrl_sim_signal_count()
+        lib.pyctrl_sim_release_signals()
+    if rc is None:
+        # The KeyboardInterrupt came as the call returned: the run saw the
+        # stop request first (the C handler runs before Python's).
+        rc = _ESTOPPED
+    elif rc == _ESTOPPED and interrupt is None and signals > 0:
+        # The controller consumed Python's KeyboardInterrupt in exchange.
+        interrupt = KeyboardInterrupt()
+    return rc, message, interrupt
 
 
 def describe(model):
