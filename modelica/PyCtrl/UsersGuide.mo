@@ -60,9 +60,14 @@ Load the package by its path, as printed by <code>pyctrl info</code>:
 <p>
 or, in OMEdit, <em>File &gt; Open Model/Library File(s)</em> and pick that
 <code>package.mo</code>.
-The script <code>PyCtrl/Resources/Scripts/OpenModelica/HysteresisRoom.mos</code>
-does this for the example (<code>omc HysteresisRoom.mos</code>).
-PyCtrl needs no other Modelica library, not even the Modelica Standard Library.
+Each example has a script in <code>PyCtrl/Resources/Scripts/OpenModelica</code>
+that does this; run it from that folder, for example
+<code>omc HysteresisRoom.mos</code>.
+The core of PyCtrl (<code>Controller</code>, <code>exchange</code>, <code>Blocks</code>)
+and <code>Examples.HysteresisRoom</code> need no other Modelica library; the building
+examples use the Modelica Standard Library 4.1.0 to read their weather files, and
+OpenModelica loads it by itself through the package's <code>uses</code> annotation
+(omc finds it through the environment variable <code>OPENMODELICALIBRARY</code>).
 </p>
 <p>
 <code>libpyctrl.so</code> is linked against the <code>libpython</code> of the
@@ -107,6 +112,16 @@ arguments of the controller's class; <code>\"{}\"</code> (the default) passes no
 Text that is not a JSON object stops the simulation with an error naming the position
 of the mistake.
 </p>
+<p>
+<code>target</code> and <code>settings</code> are ordinary string parameters, so the
+simulation executable that OpenModelica built can be run again with other values
+without compiling, for example with a file of <code>name=value</code> lines:
+<code>./HysteresisRoom -overrideFile=new.txt</code>, where <code>new.txt</code> holds
+<code>con.settings={\"low\": 19}</code>.
+OpenModelica 1.26.9 splits <code>-override</code> and <code>-overrideFile</code> values at
+commas, so settings given this way can have one member only; for more, change the
+model's parameter and simulate again.
+</p>
 
 <h4>When the controller is called</h4>
 <p>
@@ -125,12 +140,25 @@ The controller is called exactly once per instant
 If the controller cannot be built (module not found, no such class, bad settings,
 wrong numbers of inputs or outputs) or one of its calls raises or returns something
 unusable, the simulation stops with an error that names the target, the simulation
-time and carries the Python exception with its traceback. In OpenModelica it appears in
-the simulation log (the messages of OMEdit, or the output of <code>simulate()</code>
-and <code>getErrorString()</code> in a script), prefixed with
+time and carries the Python exception with its traceback, prefixed with
 <code>PyCtrl.Controller:</code> for a construction failure or
-<code>PyCtrl.exchange:</code> for a failed call. What the controller prints
-to standard output appears in the simulation's output.
+<code>PyCtrl.exchange:</code> for a failed call.
+The simulation executable prints it on its standard output, so in OpenModelica it is in
+the <code>messages</code> field of the record that <code>simulate()</code> returns, not in
+<code>getErrorString()</code> (which holds only the compiler's messages). In a script:
+</p>
+<pre>
+  r := simulate(PyCtrl.Examples.HysteresisRoom);
+  r.messages;
+</pre>
+<p>
+(<code>r.resultFile</code> is then the empty string). In OMEdit, look in the simulation
+output window. What the controller prints to standard output appears there too.
+</p>
+<p>
+If the environment variable <code>PYCTRL_PYTHON</code> is set to a path that does not
+exist or is not an executable, the simulation stops at the construction of the first
+controller with an error that names the variable and its value.
 </p>
 
 <h4>Lifetime, freeing and reconstruction</h4>
@@ -141,6 +169,9 @@ ends, normally or after an error: its <code>close()</code> method is called then
 So its state (integrators, counters, open files) lasts exactly one simulation run.
 A new simulation, also a re-simulation in OMEdit, runs a new process and builds a new
 controller from the current parameter values; nothing is carried over between runs.
+A <code>PyCtrl.Controller</code> that is a protected component of a function is built
+each time the function is called and freed when it returns, so one process may build,
+free and build controllers again; they all share the process's one interpreter.
 The interpreter itself is started once per process and never shut down, so a
 controller must not rely on interpreter shutdown for cleanup: use <code>close()</code>.
 </p>
