@@ -118,10 +118,17 @@ def _run_configure(p):
                    help="folder for metrics.json, timeseries.npz and run.json")
 
 
-def _is_settings_failure(message):
-    # A controller constructor that refuses its settings reaches us through the simulation's
-    # error text; it is still bad input (exit 2), not a failed run.
-    return "SettingsError" in message.split("\n", 1)[0] or "unknown setting" in message.split("\n", 1)[0]
+def _settings_failure(message):
+    """The one-line reason when a simulation failed because the controller refused its settings
+    (a SettingsError raised in its constructor reaches us as the simulation's error text), else
+    None: that is bad input (exit 2), not a failed run."""
+    lines = [ln.strip() for ln in message.strip().splitlines() if ln.strip()]
+    if not lines or "cannot create controller" not in lines[0]:
+        return None
+    for prefix in ("pyctrl.errors.SettingsError:", "pyctrl.errors.TargetError:"):
+        if lines[-1].startswith(prefix):
+            return lines[-1][len(prefix):].strip()
+    return None
 
 
 def _run_run(args):
@@ -144,9 +151,15 @@ def _run_run(args):
         m = run_case(args.strategy, args.settings, args.period, out, seed=args.seed,
                      scenario_dir=args.scenario, weather=args.weather, native=not args.python)
     except SimulationError as e:
-        return _fail("run", e, EXIT_BAD_INPUT if _is_settings_failure(str(e)) else EXIT_FAILED)
+        why = _settings_failure(str(e))
+        if why:
+            return _fail("run", f"strategy {args.strategy!r}: {why}", EXIT_BAD_INPUT)
+        return _fail("run", e, EXIT_FAILED)
     except PyctrlError as e:
         return _fail("run", e, EXIT_BAD_INPUT)
+    except KeyboardInterrupt:
+        # simulate() stopped the run at its next sample; nothing of it is written here.
+        return _fail("run", "interrupted; nothing written", 128 + 2)
     except OSError as e:
         return _fail("run", f"cannot write into {out}: {e}", EXIT_FAILED)
     print(json.dumps(m, indent=2))
