@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""The case-study sweep on a reduced set (one simulated day): local pool, resumability,
+"""The case-study sweep on a reduced set (one simulated day): local workers, resumability,
 failures kept apart, a user controller joining, the Dask path on a loopback LocalCluster,
-and the loss-benefit summary."""
+and the loss-benefit summary.  Crashes, signals and reuse: tests/test_sweep_reliability.py."""
 import csv
 import json
 import os
@@ -94,16 +94,19 @@ def test_resume_does_not_redo_completed_runs(swept):
     assert [r["consumption_kwh"] for r in again] == [r["consumption_kwh"] for r in rows[:-1]]
 
 
-def test_dask_local_cluster_gives_the_same_results(swept, tmp_path):
+def test_dask_local_cluster_gives_the_same_results_and_keeps_a_crash_to_its_run(swept, tmp_path):
     distributed = pytest.importorskip("distributed")
     out, rows = swept
+    segfault = Case("Segfault", "Segfault", None, "pyctrl_fixtures.sweep_faults:Segfault", {"at_hour": 1})
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as cluster:
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
-        got = sweep.execute(CASES[:2], [DAY], tmp_path, seed=3, dask=cluster.scheduler_address, progress=False)
+        got = sweep.execute(CASES[:2] + [segfault], [DAY], tmp_path, seed=3, dask=cluster.scheduler_address,
+                            progress=False)
     for a, b in zip(got, rows[:2]):
         assert a["status"] == "ok"
         assert a["consumption_kwh"] == b["consumption_kwh"] and a["pv_curtailed_kwh"] == b["pv_curtailed_kwh"]
+    assert "SIGSEGV" in got[2]["status"]  # the Dask worker itself survived: the run had its own process
 
 
 def test_select_cases():
