@@ -6,6 +6,10 @@ onecall) and of the extrapolation of slow runs.
 
 The short benchmark runs once per session (module fixture) and the agreement checks read
 the trajectories it wrote, so the whole file stays well under two minutes.
+
+The OpenModelica methods (omc_native, omc_pyctrl and, where the Buildings library is set up,
+omc_buildings) run on HysteresisRoom over six hours at a 300 s step: two small compilations.
+Without omc they skip, unless PYCTRL_REQUIRE_OPENMODELICA=1 (CI), then they fail.
 """
 import csv
 import json
@@ -56,7 +60,7 @@ def short_bench(tmp_path_factory):
 
     out = tmp_path_factory.mktemp("coupling")
     rc = main(["bench", "coupling", "--days", "1", "--steps", "900,3600", "--repeat", "1", "--quiet",
-               "--output", str(out)])
+               "--methods", ",".join(METHODS), "--output", str(out)])
     assert rc == 0
     return out
 
@@ -181,3 +185,199 @@ def test_micro_benchmark_measures_every_mechanism(tmp_path):
     assert all(r["us"] > 0 for r in report["results"])
     assert json.loads(out.read_text())["results"] == report["results"]
     assert "us/exchange" in micro.format_table(report)
+
+
+# ---------------------------------------------------------------- OpenModelica methods
+
+OMC_HORIZON_DAYS = 0.25
+OMC_STEP = 300.0
+
+
+def _omc_or_skip():
+    from pyctrl import _omc
+
+    if _omc.find_omc() is None:
+        if _omc.required():
+            pytest.fail(f"{_omc.not_found_message()}; {_omc.REQUIRE_ENV}=1 demands OpenModelica")
+        pytest.skip(_omc.not_found_message())
+
+
+def _buildings_reason():
+    from pyctrl.bench import omc
+
+    try:
+        omc.buildings_ready()
+    except omc.Unavailable as e:
+        return str(e)
+    return None
+
+
+@pytest.fixture(scope="module")
+def omc_bench(tmp_path_factory):
+    """``pyctrl bench coupling --models room`` with native and the omc methods, six hours at 300 s."""
+    _omc_or_skip()
+    from pyctrl.cli import main
+
+    methods = ["native", "omc_native", "omc_pyctrl"] + ([] if _buildings_reason() else ["omc_buildings"])
+    out = tmp_path_factory.mktemp("coupling_omc")
+    rc = main(["bench", "coupling", "--models", "room", "--methods", ",".join(methods), "--days",
+               repr(OMC_HORIZON_DAYS), "--steps", repr(OMC_STEP), "--repeat", "1", "--quiet", "--output", str(out)])
+    assert rc == 0
+    return out, methods
+
+
+pytestmark_omc = pytest.mark.openmodelica
+
+
+@pytestmark_omc
+def test_omc_methods_report_omc_timers(omc_bench):
+    out, methods = omc_bench
+    with open(out / "coupling.csv", newline="") as f:
+        rows = {r["method"]: r for r in csv.DictReader(f)}
+    assert set(rows) == set(methods)
+    calls = int(OMC_HORIZON_DAYS * DAY / OMC_STEP) + 1
+    for name in methods:
+        r = rows[name]
+        assert int(r["calls"]) == calls
+        if name.startswith("omc_"):
+            init, loop, event, run = (float(r[k]) for k in ("init_s", "loop_s", "event_s", "run_s"))
+            assert 0 <= event <= loop <= run and init >= 0, name
+            # The timers are omc's, inside the process: together below its wall time.
+            assert init + run <= float(r["wall_s"]), name
+        else:
+            assert r["loop_s"] == "" and r["init_s"] == ""
+    # libpyctrl starts its interpreter when the controller is constructed, in omc's initialisation.
+    assert float(rows["omc_pyctrl"]["init_s"]) > float(rows["omc_native"]["init_s"])
+    report = json.loads((out / "coupling.json").read_text())
+    stats = next(r for r in report["runs"] if r["method"] == "omc_pyctrl")["omc_stats"][0]
+    assert stats["time events"] >= calls
+
+
+@pytestmark_omc
+def test_omc_pyctrl_decides_exactly_as_the_modelica_hysteresis(omc_bench):
+    from pyctrl.bench.coupling import read_trajectory
+
+    out, methods = omc_bench
+    ref = read_trajectory(out / "trajectories" / f"room_omc_native_{OMC_STEP:g}.csv")
+    assert len(ref.time) == int(OMC_HORIZON_DAYS * DAY / OMC_STEP) + 1
+    switches = ref.switching_times()[0]
+    # The room starts at 18 degC: on at t = 0, and it must switch back and forth within six hours.
+    assert ref.y[0, 0] == 1.0 and len(switches) >= 2
+    for name in methods:
+        if name in ("omc_native", "native"):
+            continue
+        traj = read_trajectory(out / "trajectories" / f"room_{name}_{OMC_STEP:g}.csv")
+        np.testing.assert_array_equal(traj.y, ref.y, err_msg=f"{name}: decisions differ from omc_native")
+        # Same equations, solver and decisions: the same numbers.
+        assert np.max(np.abs(traj.T - ref.T)) < 1e-9, name
+    agreement = {r["method"]: r for r in json.loads((out / "coupling.json").read_text())["agreement_with_native"]}
+    assert agreement["omc_pyctrl"]["reference"] == "omc_native"
+    assert agreement["omc_pyctrl"]["command_mismatches"] == 0
+
+
+@pytestmark_omc
+def test_omc_native_agrees_with_pyctrl_sim(omc_bench):
+    """OpenModelica (DASSL) and pyctrl-sim (CVODE) on the same room: same switching, close temperatures."""
+    from pyctrl.bench.coupling import read_trajectory
+
+    out, _ = omc_bench
+    c = read_trajectory(out / "trajectories" / f"room_native_{OMC_STEP:g}.csv")
+    o = read_trajectory(out / "trajectories" / f"room_omc_native_{OMC_STEP:g}.csv")
+    np.testing.assert_array_equal(o.switching_times()[0], c.switching_times()[0])
+    assert np.max(np.abs(o.T - c.T)) < 0.01
+
+
+@pytestmark_omc
+def test_omc_buildings_runs_where_the_library_is_set_up(omc_bench):
+    why = _buildings_reason()
+    if why:
+        pytest.skip(f"omc_buildings not set up: {why}")
+    out, methods = omc_bench
+    assert "omc_buildings" in methods
+    agreement = {r["method"]: r for r in json.loads((out / "coupling.json").read_text())["agreement_with_native"]}
+    assert agreement["omc_buildings"]["command_mismatches"] == 0
+
+
+def test_omc_method_without_a_modelica_twin_is_skipped_with_a_message(tmp_path, capsys):
+    """The neighbourhood has no Modelica twin: omc_native on it is skipped, said on stderr and kept in the JSON."""
+    _omc_or_skip()
+    from pyctrl.cli import main
+
+    rc = main(["bench", "coupling", "--models", "neighborhood", "--methods", "omc_native", "--days", "0.01",
+               "--steps", "36", "--repeat", "1", "--quiet", "--output", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert rc == 0
+    assert "omc_native on neighborhood skipped: no Modelica twin" in err
+    report = json.loads((tmp_path / "coupling.json").read_text())
+    assert report["results"] == []
+    assert [(s["model"], s["method"]) for s in report["skipped"]] == [("neighborhood", "omc_native")]
+
+
+def test_buildings_function_is_the_same_law_as_the_python_hysteresis():
+    from pyctrl.bench import buildings_hysteresis as B
+    from pyctrl.bench.methods import SETTINGS
+    from pyctrl.controllers import Hysteresis
+
+    assert (B.LOW, B.HIGH) == (SETTINGS["low"], SETTINGS["high"])
+    seq = [19.0, 20.5, 21.5, 20.5, float("nan"), 19.9, 21.0, 20.0, 22.0]
+    # One input: floats in and out, the state coming back as the last element.
+    h, state = Hysteresis(**SETTINGS), None
+    for k, x in enumerate(seq):
+        y, state = B.hysteresis(x, state)
+        assert y == h.exchange(60.0 * k, np.array([x]))[0], (k, x)
+    # Three inputs: lists in and out.
+    h, state = Hysteresis(**SETTINGS), None
+    for k, x in enumerate(seq):
+        u = [x, 41.0 - x, 20.5]
+        y, state = B.hysteresis(u, state)
+        assert y == list(h.exchange(60.0 * k, np.array(u))), (k, u)
+
+
+# ---------------------------------------------------------------- argument errors (issue 12)
+
+def _cli(capsys, *argv):
+    from pyctrl.cli import main
+
+    rc = main(list(argv))
+    err = capsys.readouterr().err.strip()
+    return rc, err
+
+
+def test_coupling_with_an_unknown_model_says_so_before_any_work(tmp_path, capsys):
+    out = tmp_path / "out"
+    rc, err = _cli(capsys, "bench", "coupling", "--models", "nosuch", "--output", str(out))
+    assert rc == 2
+    assert len(err.splitlines()) == 1 and "nosuch" in err and "--models" in err
+    assert not out.exists(), "work started: the output folder was created"
+
+
+@pytest.mark.parametrize("what", ["file", "unwritable"])
+def test_coupling_output_that_is_a_file_or_not_writable_is_refused(tmp_path, capsys, what):
+    if what == "file":
+        out = tmp_path / "taken"
+        out.write_text("x")
+    else:
+        if os.geteuid() == 0:
+            pytest.skip("root can write into any folder")
+        parent = tmp_path / "ro"
+        parent.mkdir()
+        parent.chmod(0o500)
+        out = parent / "out"
+    rc, err = _cli(capsys, "bench", "coupling", "--models", "room", "--methods", "native", "--output", str(out))
+    assert rc == 2
+    assert len(err.splitlines()) == 1 and str(out) in err
+
+
+def test_micro_output_that_is_a_folder_is_refused_before_any_work(tmp_path, capsys):
+    work = tmp_path / "work"
+    rc, err = _cli(capsys, "bench", "micro", "--output", str(tmp_path) + os.sep, "--workdir", str(work))
+    assert rc == 2
+    assert len(err.splitlines()) == 1 and "is a folder" in err
+    assert not work.exists(), "work started: the work folder was created"
+    rc, err = _cli(capsys, "bench", "micro", "--output", str(tmp_path / "missing" / "m.json"), "--workdir", str(work))
+    assert rc == 2 and len(err.splitlines()) == 1 and "does not exist" in err
+    taken = tmp_path / "taken"
+    taken.write_text("x")
+    rc, err = _cli(capsys, "bench", "micro", "--output", str(tmp_path / "m.json"), "--workdir", str(taken))
+    assert rc == 2 and len(err.splitlines()) == 1 and "not a folder" in err
+    assert not (tmp_path / "m.json").exists()

@@ -10,13 +10,22 @@ repetition to the next) so that machine noise hits them alike.
 Writes into the output folder:
 
 - ``coupling.csv``: model, method, step_s, wall_s (median over the runs), runs, states,
-  extrapolated, measured_horizon_s, calls;
+  extrapolated, measured_horizon_s, calls, and for the omc methods the medians of omc's own
+  timers: init_s (pre-initialization + initialization), loop_s (simulation + event-handling),
+  event_s (event-handling alone) and run_s (all after the initialisation, solver included);
 - ``coupling.json``: the configuration, every run's time, and the agreement of every
   method with the native run (largest zone temperature difference, command mismatches);
 - ``coupling_<model>.png``: time against step, log-log, one line per method;
 - ``figure1.png``: zone temperatures and heat input over the horizon at 900 s, both models;
-- ``trajectories/<model>_<method>_<step>.csv``: time, T1..T3, y1..y3 of the last
-  repetition (what the agreement was computed from);
+- ``trajectories/<model>_<method>_<step>.csv``: time, T1..Tn, y1..yn (the model's
+  measurements and commands in order) of the last repetition (what the agreement was
+  computed from);
+- ``omc/<model>_<method>/``: the omc methods' compiled executables.
+
+The omc methods are checked against ``omc_native`` (same tool, same solver), ``omc_native``
+against pyctrl-sim's ``native``; the others against ``native``.  An omc method that cannot
+run here (no omc, no Buildings, the Modelica model not written) is skipped with a message,
+kept in the JSON under ``skipped``.
 - ``weather_synthetic.mos`` when no weather file is given: pvlib's clear sky with seeded
   clouds (:func:`pyctrl.weather.synthetic`), written once so every method reads the same file.
 """
@@ -39,7 +48,9 @@ from . import methods as M
 FIGURE1_STEP = 900.0
 
 CSV_COLUMNS = ("model", "method", "step_s", "wall_s", "runs", "states", "extrapolated", "measured_horizon_s",
-               "calls")
+               "calls", "init_s", "loop_s", "event_s", "run_s")
+#: The models that figure 1 shows (zones T1..T3, heat Q1..Q3, outdoor T_out).
+FIGURE1_MODELS = ("building", "hydronic")
 
 
 @dataclass
@@ -56,6 +67,24 @@ class Config:
     max_calls: int = 2000
     rtol: float = 1e-6
     quiet: bool = False
+
+
+def check_output_folder(path, what: str) -> None:
+    """Raise :class:`~pyctrl.bench.methods.BenchError` unless ``path`` is, or can be made, a writable folder."""
+    p = Path(path)
+    if p.exists():
+        if not p.is_dir():
+            raise M.BenchError(f"{what}: output folder {p} exists and is not a folder")
+        if not os.access(p, os.W_OK | os.X_OK):
+            raise M.BenchError(f"{what}: output folder {p} is not writable")
+        return
+    parent = p.absolute().parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise M.BenchError(f"{what}: cannot create output folder {p}: {parent} is not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise M.BenchError(f"{what}: cannot create output folder {p}: {parent} is not writable")
 
 
 def check_config(cfg: Config) -> None:
@@ -79,6 +108,17 @@ def check_config(cfg: Config) -> None:
         raise M.BenchError(f"pyctrl bench coupling: --max-calls must be >= 2, got {cfg.max_calls}")
     if cfg.weather is not None and not Path(cfg.weather).is_file():
         raise M.BenchError(f"pyctrl bench coupling: weather file {cfg.weather} does not exist")
+    if not cfg.models:
+        raise M.BenchError("pyctrl bench coupling: --models is empty")
+    import pyctrl
+    from ..errors import PyctrlError
+
+    for model in cfg.models:
+        try:
+            pyctrl.describe(model)
+        except PyctrlError as e:
+            raise M.BenchError(f"pyctrl bench coupling: --models: {str(e).splitlines()[0]}") from None
+    check_output_folder(cfg.output, "pyctrl bench coupling: --output")
 
 
 def _log(cfg, text):
@@ -121,7 +161,8 @@ def _export_fmus(cfg: Config, folder: Path) -> Dict[str, tuple]:
 def _write_trajectory(path: Path, traj: M.Trajectory) -> None:
     with open(path, "w", newline="", encoding="ascii") as f:
         w = csv.writer(f)
-        w.writerow(["time"] + [f"T{z}" for z in M.ZONES] + [f"y{z}" for z in M.ZONES])
+        n = traj.T.shape[1]
+        w.writerow(["time"] + [f"T{z}" for z in range(1, n + 1)] + [f"y{z}" for z in range(1, n + 1)])
         for k in range(len(traj.time)):
             w.writerow([repr(float(traj.time[k]))] + [repr(float(v)) for v in traj.T[k]]
                        + [repr(float(v)) for v in traj.y[k]])
@@ -132,9 +173,29 @@ def read_trajectory(path) -> M.Trajectory:
     import numpy as np
 
     data = np.genfromtxt(path, delimiter=",", names=True)
+    n = (len(data.dtype.names) - 1) // 2
     return M.Trajectory(np.atleast_1d(data["time"]),
-                        np.column_stack([np.atleast_1d(data[f"T{z}"]) for z in M.ZONES]),
-                        np.column_stack([np.atleast_1d(data[f"y{z}"]) for z in M.ZONES]))
+                        np.column_stack([np.atleast_1d(data[f"T{z}"]) for z in range(1, n + 1)]),
+                        np.column_stack([np.atleast_1d(data[f"y{z}"]) for z in range(1, n + 1)]))
+
+
+def _build_omc(cfg: Config, weather: str):
+    """Compile every (model, omc method) once; returns ({(model, method): Executable}, [skip messages])."""
+    from . import omc
+
+    exes, skipped = {}, []
+    for model in cfg.models:
+        for name in cfg.methods:
+            if name not in M.OMC_METHODS:
+                continue
+            try:
+                exes[(model, name)] = omc.compile_model(model, name, cfg.output / "omc" / f"{model}_{name}",
+                                                        weather, cfg.rtol, log=lambda t: _log(cfg, t))
+            except omc.Unavailable as e:
+                msg = f"{name} on {model} skipped: {e}"
+                skipped.append({"model": model, "method": name, "reason": str(e)})
+                print(f"pyctrl bench coupling: {msg}", file=sys.stderr, flush=True)
+    return exes, skipped
 
 
 def run(cfg: Config) -> dict:
@@ -149,6 +210,7 @@ def run(cfg: Config) -> dict:
     horizon = cfg.days * 86400.0
     fmus = _export_fmus(cfg, cfg.output / "fmu") if "fmu" in cfg.methods else {}
     states = {m: _states(m) for m in cfg.models}
+    exes, skipped = _build_omc(cfg, weather)
 
     times: Dict[tuple, List[M.Run]] = {}
     last: Dict[tuple, M.Run] = {}
@@ -161,8 +223,11 @@ def run(cfg: Config) -> dict:
             for step in cfg.steps:
                 fmu, fmu_dir = fmus.get(model, (None, None))
                 case = M.Case(model, float(step), horizon, weather, runs_dir, rtol=cfg.rtol,
-                              max_calls=cfg.max_calls, fmu=fmu, fmu_dir=fmu_dir)
+                              max_calls=cfg.max_calls, fmu=fmu, fmu_dir=fmu_dir,
+                              omc={n: e for (m, n), e in exes.items() if m == model})
                 for name in rot:
+                    if name in M.OMC_METHODS and name not in case.omc:
+                        continue
                     keep = rep == cfg.repeat - 1
                     r = M.METHODS[name].run(case, keep=keep)
                     times.setdefault((model, name, float(step)), []).append(r)
@@ -170,7 +235,9 @@ def run(cfg: Config) -> dict:
                         last[(model, name, float(step))] = r
                     _log(cfg, f"[{rep + 1}/{cfg.repeat}] {model:9s} {name:17s} step {step:6g} s: "
                               f"{r.wall_s:9.3f} s" + (f" (extrapolated from {r.measured_wall_s:.3f} s over "
-                                                      f"{r.measured_horizon_s:g} s)" if r.extrapolated else ""))
+                                                      f"{r.measured_horizon_s:g} s)" if r.extrapolated else "")
+                              + (f" (omc: init {r.phases['init_s']:.3f} s, simulation + event-handling "
+                                 f"{r.phases['loop_s']:.3f} s)" if r.phases else ""))
 
     rows = []
     for (model, name, step), rs in times.items():
@@ -179,13 +246,17 @@ def run(cfg: Config) -> dict:
             "wall_s": statistics.median(r.wall_s for r in rs), "runs": len(rs), "states": states[model],
             "extrapolated": any(r.extrapolated for r in rs),
             "measured_horizon_s": min(r.measured_horizon_s for r in rs), "calls": rs[0].calls,
+            **{k: (statistics.median(r.phases[k] for r in rs) if rs[0].phases else None)
+               for k in ("init_s", "loop_s", "event_s", "run_s")},
         })
     rows.sort(key=lambda r: (cfg.models.index(r["model"]), r["step_s"], cfg.methods.index(r["method"])))
     with open(cfg.output / "coupling.csv", "w", newline="", encoding="ascii") as f:
         w = csv.DictWriter(f, fieldnames=CSV_COLUMNS)
         w.writeheader()
         for r in rows:
-            w.writerow({**r, "wall_s": f"{r['wall_s']:.6g}", "extrapolated": str(r["extrapolated"]).lower()})
+            w.writerow({**r, "wall_s": f"{r['wall_s']:.6g}", "extrapolated": str(r["extrapolated"]).lower(),
+                        **{k: ("" if r[k] is None else f"{r[k]:.6g}")
+                           for k in ("init_s", "loop_s", "event_s", "run_s")}})
 
     # Agreement with the native run, from the last repetition's trajectories.
     agreement = []
@@ -197,9 +268,11 @@ def run(cfg: Config) -> dict:
             model, name, step = key
             _write_trajectory(traj_dir / f"{model}_{name}_{step:g}.csv", traj)
     for (model, name, step), traj in trajs.items():
-        ref = trajs.get((model, "native", step))
-        if ref is not None and name != "native":
-            agreement.append({"model": model, "method": name, "step_s": step, **M.compare(ref, traj)})
+        ref_name = M.reference_of(name)
+        ref = trajs.get((model, ref_name, step))
+        if ref is not None and name != ref_name:
+            agreement.append({"model": model, "method": name, "reference": ref_name, "step_s": step,
+                              **M.compare(ref, traj)})
 
     report = {
         "config": {"days": cfg.days, "steps": list(cfg.steps), "models": list(cfg.models),
@@ -212,8 +285,10 @@ def run(cfg: Config) -> dict:
         "runs": [{"model": m, "method": n, "step_s": s, "wall_s": [r.wall_s for r in rs],
                   "measured_wall_s": [r.measured_wall_s for r in rs],
                   "measured_horizon_s": rs[0].measured_horizon_s, "full_horizon_s": rs[0].full_horizon_s,
-                  "calls": rs[0].calls, "extrapolated": rs[0].extrapolated}
+                  "calls": rs[0].calls, "extrapolated": rs[0].extrapolated,
+                  "omc_stats": [r.stats for r in rs] if rs[0].stats else None}
                  for (m, n, s), rs in times.items()],
+        "skipped": skipped,
         "agreement_with_native": agreement,
         "labels": {n: M.METHODS[n].label for n in cfg.methods},
     }
@@ -223,7 +298,8 @@ def run(cfg: Config) -> dict:
     from . import plots
 
     plots.coupling_plots(report, cfg.output)
-    plots.figure1(_figure1_data(cfg, last, weather), cfg.output / "figure1.png", cfg.days)
+    if any(m in FIGURE1_MODELS for m in cfg.models):
+        plots.figure1(_figure1_data(cfg, last, weather), cfg.output / "figure1.png", cfg.days)
     return report
 
 
@@ -231,6 +307,8 @@ def _figure1_data(cfg: Config, last: Dict[tuple, M.Run], weather: str) -> Dict[s
     """Per model, time, zone temperatures and total heat input at 900 s (pyctrl's run, else a native one)."""
     out = {}
     for model in cfg.models:
+        if model not in FIGURE1_MODELS:
+            continue
         path = None
         for name in ("pyctrl", "native", "spawn"):
             r = last.get((model, name, FIGURE1_STEP))

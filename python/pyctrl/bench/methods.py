@@ -22,6 +22,10 @@ the three zone temperatures, sampled every ``step`` seconds from t = 0:
 ``restart``     a Python master starting ``pyctrl-sim MODEL --controller none`` anew every
                 step, the whole model state going through a text state file (the paper's
                 dymosim method)
+``omc_native``  the Modelica twin of the model in OpenModelica, hysteresis in Modelica
+``omc_pyctrl``  the same, Python hysteresis through PyCtrl.Blocks.SampledController
+``omc_buildings``  the same, Python hysteresis through the Buildings library's
+                Python_3_12 coupling (see :mod:`pyctrl.bench.omc`)
 ==============  =========================================================================
 
 What is timed is what a user waits for: process start-up, FMU instantiation,
@@ -33,9 +37,15 @@ Building the FMU is a one-off export, not part of a run.
 limited to ``max_calls`` exchanges: it is then simulated over a shorter
 horizon at the same step and its time extrapolated linearly to the full
 horizon (:attr:`Run.extrapolated`).
+
+The omc methods time the compiled simulation executable (built once per
+benchmark, see :mod:`pyctrl.bench.omc`); their :attr:`Run.stats` hold omc's
+``LOG_STATS`` timers and :attr:`Run.phases` the initialisation apart from
+the loop (simulation plus event handling).
 """
 from __future__ import annotations
 
+import functools
 import math
 import os
 import subprocess
@@ -90,14 +100,34 @@ class Case:
     max_calls: int = 2000
     fmu: Optional[Path] = None       # the exported FMU (method fmu)
     fmu_dir: Optional[Path] = None   # where it is unpacked
+    omc: Dict[str, object] = field(default_factory=dict)  # method -> pyctrl.bench.omc.Executable
 
     @property
     def calls(self):
         """Exchanges over the full horizon (samples k = 0..n)."""
         return int(math.floor(self.stop_time / self.step + 1e-9)) + 1
 
+    @property
+    def measurements(self):
+        return signals(self.model)[0]
+
+    @property
+    def commands(self):
+        return signals(self.model)[1]
+
     def params(self):
-        return ["--param", f"weather={self.weather}"] if self.weather else []
+        # Only the models that read a weather file take one (the room has a sine).
+        return ["--param", f"weather={self.weather}"] if self.weather and signals(self.model)[2] else []
+
+
+@functools.lru_cache(maxsize=None)
+def signals(model):
+    """(measurement names, command names, whether it reads a weather file) of a pyctrl-sim model."""
+    import pyctrl
+
+    d = pyctrl.describe(model)
+    return (tuple(d["measurements"]), tuple(d["commands"]),
+            any(p["name"] == "weather" for p in d.get("string_parameters", [])))
 
 
 @dataclass
@@ -115,6 +145,8 @@ class Run:
     extrapolated: bool
     trajectory: Optional[Trajectory] = field(default=None, repr=False)
     result_file: Optional[Path] = None
+    stats: Optional[dict] = field(default=None, repr=False)   # omc methods: LOG_STATS timers and counters
+    phases: Optional[dict] = None                             # omc methods: init_s, loop_s, event_s, total_s
 
 
 def child_env():
@@ -185,12 +217,14 @@ def read_mat(path, names):
     return out
 
 
-def trajectory_from_mat(path, zones):
-    cols = read_mat(path, ["time"] + [f"T{z}" for z in zones] + [f"y{z}" for z in zones])
-    return Trajectory(cols["time"], np.column_stack([cols[f"T{z}"] for z in zones]),
-                      np.column_stack([cols[f"y{z}"] for z in zones]))
+def trajectory_from_mat(path, measurements, commands):
+    """A pyctrl-sim .mat result (one row per sample) as a :class:`Trajectory`."""
+    cols = read_mat(path, ["time"] + list(measurements) + list(commands))
+    return Trajectory(cols["time"], np.column_stack([cols[v] for v in measurements]),
+                      np.column_stack([cols[v] for v in commands]))
 
 
+#: The zones of the building models (figure 1).
 ZONES = (1, 2, 3)
 
 
@@ -218,8 +252,8 @@ def run_pyctrl_inprocess(case, keep=False):
     wall = time.perf_counter() - t0
     traj = None
     if keep:
-        traj = Trajectory(np.asarray(r.time), np.column_stack([r[f"T{z}"] for z in ZONES]),
-                          np.column_stack([r[f"y{z}"] for z in ZONES]))
+        traj = Trajectory(np.asarray(r.time), np.column_stack([r[v] for v in case.measurements]),
+                          np.column_stack([r[v] for v in case.commands]))
     return _finish("pyctrl_inprocess", case, wall, case.stop_time, case.calls, traj)
 
 
@@ -251,11 +285,11 @@ def run_fmu(case, keep=False):
     times, Ts, ys = [], [], []
     t0 = time.perf_counter()
     fmu, vr = _fmu_slave(case)
-    meas = [vr[f"T{z}"] for z in ZONES]
-    cmds = [vr[f"y{z}"] for z in ZONES]
+    meas = [vr[v] for v in case.measurements]
+    cmds = [vr[v] for v in case.commands]
     fmu.instantiate()
     try:
-        if case.weather:
+        if case.weather and signals(case.model)[2]:
             fmu.setString([vr["weather"]], [case.weather])
         fmu.setupExperiment(tolerance=case.rtol, startTime=0.0, stopTime=case.stop_time)
         fmu.enterInitializationMode()
@@ -322,8 +356,8 @@ def run_restart(case, keep=False):
     start([sim, case.model, "--controller", "none", "--period", repr(h), "--stop-time", "0", "--rtol",
            repr(case.rtol), *case.params(), "--final-state", state])
     ctrl = Hysteresis(**SETTINGS)
-    meas = [f"output.T{z}" for z in ZONES]
-    cmds = [f"input.y{z}" for z in ZONES]
+    meas = [f"output.{v}" for v in case.measurements]
+    cmds = [f"input.{v}" for v in case.commands]
     for k in range(n + 1):
         t = k * h
         lines, index = _read_state(state)
@@ -347,6 +381,32 @@ def run_restart(case, keep=False):
     return _finish("restart", case, wall, horizon, calls, traj)
 
 
+def _run_omc(name):
+    def run(case, keep=False):
+        from . import omc
+
+        ex = case.omc.get(name)
+        if ex is None:
+            raise BenchError(f"{name} on {case.model}: the model was not built for omc")
+        out = case.workdir / f"{case.model}_{name}_{case.step:g}.mat"
+        try:
+            wall, stats, _ = omc.run_executable(ex, case.step, case.stop_time, case.rtol, out)
+            ph = omc.phases(stats)
+        except (RuntimeError, ValueError) as e:
+            raise BenchError(str(e)) from None
+        r = _finish(name, case, wall, case.stop_time, case.calls, result_file=out)
+        r.stats, r.phases = stats, ph
+        return r
+
+    run.__name__ = f"run_{name}"
+    return run
+
+
+run_omc_native = _run_omc("omc_native")
+run_omc_pyctrl = _run_omc("omc_pyctrl")
+run_omc_buildings = _run_omc("omc_buildings")
+
+
 @dataclass(frozen=True)
 class Method:
     """A coupling method: its name, label for plots, run function, and whether max_calls applies."""
@@ -364,16 +424,36 @@ METHODS: Dict[str, Method] = {m.name: m for m in (
     Method("spawn", "C function, new interpreter per call", run_spawn, capped=True),
     Method("fmu", "FMU + fmpy master", run_fmu),
     Method("restart", "process restart per step (dymosim)", run_restart, capped=True),
+    Method("omc_native", "OpenModelica, hysteresis in Modelica", run_omc_native),
+    Method("omc_pyctrl", "OpenModelica + PyCtrl (ExternalObject)", run_omc_pyctrl),
+    Method("omc_buildings", "OpenModelica + Buildings Python_3_12", run_omc_buildings),
 )}
+
+#: The methods that run in OpenModelica, and the reference the others are compared with there.
+OMC_METHODS = ("omc_native", "omc_pyctrl", "omc_buildings")
+
+
+def reference_of(method: str) -> str:
+    """The method a run is checked against: omc_native in omc (same solver), else native (pyctrl-sim)."""
+    return "omc_native" if method in OMC_METHODS and method != "omc_native" else "native"
+
 
 
 def trajectory(run: Run) -> Optional[Trajectory]:
     """The run's trajectory: kept in memory (Python masters) or read from its .mat result."""
     if run.trajectory is not None:
         return run.trajectory
-    if run.result_file is not None and Path(run.result_file).exists():
-        return trajectory_from_mat(run.result_file, ZONES)
-    return None
+    if run.result_file is None or not Path(run.result_file).exists():
+        return None
+    if run.method in OMC_METHODS:
+        from . import omc
+
+        try:
+            t, T, y = omc.trajectory(run.result_file, run.model, run.step_s, run.measured_horizon_s)
+        except ValueError as e:
+            raise BenchError(str(e)) from None
+        return Trajectory(t, T, y)
+    return trajectory_from_mat(run.result_file, *signals(run.model)[:2])
 
 
 def compare(reference: Trajectory, other: Trajectory) -> dict:
