@@ -147,6 +147,10 @@ def _run_run(args):
             ensure_scenario(args.period, args.seed, args.scenario, args.weather)
     except PyctrlError as e:
         return _fail("run", e, EXIT_BAD_INPUT)
+    import faulthandler
+
+    # A controller that crashes the process still says where (the Python stack on stderr).
+    faulthandler.enable()
     try:
         m = run_case(args.strategy, args.settings, args.period, out, seed=args.seed,
                      scenario_dir=args.scenario, weather=args.weather, native=not args.python)
@@ -212,11 +216,23 @@ def _report(rows, out, wall, plots):
 def _sweep_run(args):
     import time
 
-    from ..errors import PyctrlError
     from . import sweep
     from .periods import parse_period
 
     t0 = time.perf_counter()
+    try:
+        return _sweep(args, sweep, parse_period, t0)
+    except sweep.SweepInterrupted:
+        raise
+    except KeyboardInterrupt:  # before the sweep installed its handlers: nothing was run
+        return _fail("sweep", "interrupted before any run started", 128 + 2)
+
+
+def _sweep(args, sweep, parse_period, t0):
+    import time
+
+    from ..errors import PyctrlError
+
     try:
         cases = sweep.select_cases(args.strategies, args.settings)
         periods = [p.strip() for p in args.periods.split(",") if p.strip()]
