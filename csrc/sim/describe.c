@@ -121,6 +121,18 @@ static char *build(const pyctrl_model *m)
         }
         sb_str(&b, ", \"description\": ");
         sb_json_string(&b, v->description);
+        /* Parameters and commands: the values the harness accepts
+         * (ranges.c); max null = unbounded. */
+        if (v->causality == PYCTRL_PARAMETER || v->causality == PYCTRL_INPUT) {
+            pyctrl_model_range r;
+            if (sim_range_of(m, v, &r)) {
+                sb_str(&b, ", \"range\": {\"min\": ");
+                sb_number(&b, r.min);
+                sb_str(&b, ", \"max\": ");
+                sb_number(&b, r.max);
+                sb_str(&b, r.min_open ? ", \"min_open\": true}" : ", \"min_open\": false}");
+            }
+        }
         sb_str(&b, "}");
     }
     sb_str(&b, "], \"measurements\": [");
