@@ -326,34 +326,35 @@ static void test_errors(void)
     rc = pyctrl_sim_run("room", "native:hysteresis", NULL, 0, 10, 1, 1e-6, NULL, "x.txt", &r);
     expect_error(rc, PYCTRL_SIM_EINVAL, r, "use a .csv or .mat", "unknown extension");
 
-    /* Controller initialisation failures: the settings are checked per key. */
+    /* Controller initialisation failures: the settings are checked per key, and a bad
+     * setting is bad input (PYCTRL_SIM_EINVAL, exit 2 in pyctrl-sim). */
     r = NULL;
     rc = pyctrl_sim_run("room", "native:hysteresis", "{\"lo\": 1}", 0, 10, 1, 1e-6, NULL, NULL, &r);
-    expect_error(rc, PYCTRL_SIM_EFAIL, r, "unknown settings key \"lo\"", "unknown key");
+    expect_error(rc, PYCTRL_SIM_EINVAL, r, "unknown settings key \"lo\"", "unknown key");
     r = NULL;
     rc = pyctrl_sim_run("room", "native:hysteresis", "{\"low\": \"20\"}", 0, 10, 1, 1e-6, NULL, NULL, &r);
-    expect_error(rc, PYCTRL_SIM_EFAIL, r, "key \"low\": expected a number or true/false, got a string", "string");
+    expect_error(rc, PYCTRL_SIM_EINVAL, r, "key \"low\": expected a number or true/false, got a string", "string");
     r = NULL;
     rc = pyctrl_sim_run("room", "native:hysteresis", "{\"high\": true}", 0, 10, 1, 1e-6, NULL, NULL, &r);
-    expect_error(rc, PYCTRL_SIM_EFAIL, r, "key \"high\": expected a number, got a boolean", "bool high");
+    expect_error(rc, PYCTRL_SIM_EINVAL, r, "key \"high\": expected a number, got a boolean", "bool high");
     r = NULL;
     rc = pyctrl_sim_run("room", "native:hysteresis", "{\"initial\": 1}", 0, 10, 1, 1e-6, NULL, NULL, &r);
-    expect_error(rc, PYCTRL_SIM_EFAIL, r, "key \"initial\": expected true or false, got 1", "numeric initial");
+    expect_error(rc, PYCTRL_SIM_EINVAL, r, "key \"initial\": expected true or false, got 1", "numeric initial");
     r = NULL;
     rc = pyctrl_sim_run("room", "native:hysteresis", "{\"low\": 21, \"high\": 21}", 0, 10, 1, 1e-6, NULL, NULL, &r);
-    expect_error(rc, PYCTRL_SIM_EFAIL, r, "low must be < high, got low=21 and high=21", "empty band");
+    expect_error(rc, PYCTRL_SIM_EINVAL, r, "low must be < high, got low=21 and high=21", "empty band");
     r = NULL;
     rc = pyctrl_sim_run("room", "native:hysteresis", "{\"low\": [1]}", 0, 10, 1, 1e-6, NULL, NULL, &r);
-    expect_error(rc, PYCTRL_SIM_EFAIL, r, "got an array", "array");
+    expect_error(rc, PYCTRL_SIM_EINVAL, r, "got an array", "array");
     r = NULL;
     rc = pyctrl_sim_run("room", "native:hysteresis", "[1]", 0, 10, 1, 1e-6, NULL, NULL, &r);
-    expect_error(rc, PYCTRL_SIM_EFAIL, r, "settings must be a JSON object", "not an object");
+    expect_error(rc, PYCTRL_SIM_EINVAL, r, "settings must be a JSON object", "not an object");
     r = NULL;
     rc = pyctrl_sim_run("room", "native:hysteresis", "{\"low\": 1} x", 0, 10, 1, 1e-6, NULL, NULL, &r);
-    expect_error(rc, PYCTRL_SIM_EFAIL, r, "unexpected text after the object", "trailing text");
+    expect_error(rc, PYCTRL_SIM_EINVAL, r, "unexpected text after the object", "trailing text");
     r = NULL;
     rc = pyctrl_sim_run("room", "native:hysteresis", "{\"low\": 1e}", 0, 10, 1, 1e-6, NULL, NULL, &r);
-    expect_error(rc, PYCTRL_SIM_EFAIL, r, "key \"low\": expected a number", "bad number");
+    expect_error(rc, PYCTRL_SIM_EINVAL, r, "key \"low\": expected a number", "bad number");
 
     /* A success clears the message. */
     rc = pyctrl_sim_run("room", "native:hysteresis", NULL, 0, 10, 1, 1e-6, NULL, NULL, NULL);
