@@ -45,6 +45,7 @@ def test_every_run_has_metrics_settings_and_series(swept):
         metrics = json.loads((d / "metrics.json").read_text())
         record = json.loads((d / "run.json").read_text())
         assert (d / "timeseries.npz").is_file()
+        assert (d.parent / case.slug).resolve() == d.resolve()  # the stable name scripts use
         assert record["seed"] == 3 and record["period"] == DAY
         for k, v in case.settings.items():
             assert record["settings"][k] == v  # the exact settings that reproduce it

@@ -4,7 +4,8 @@ in the loss-benefit space.
 
 A sweep is a list of :class:`Case` (a strategy with its settings) times a list of periods.
 Each run writes its own folder ``OUT/<period>/<label>-<key>/`` (metrics.json,
-timeseries.npz, run.json), where ``key`` hashes everything that determines the result
+timeseries.npz, run.json; ``OUT/<period>/<label>`` is a symbolic link to the one the last
+sweep reported), where ``key`` hashes everything that determines the result
 (:func:`pyctrl.neighborhood.run.run_identity`: target, settings, seed, weather content,
 period, scenario format, pyctrl version).  A run is reused only when its folder holds that
 key and every file passes :func:`pyctrl.neighborhood.run.check_run`; any other run is
@@ -689,11 +690,32 @@ def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True,
             done_keys = {r.get("key") for r in rows}
             rows += [dict(_base_row(case, period), key=key, dir=str(d), status="interrupted", note="not run")
                      for case, period, key, d, _ in todo if key not in done_keys]
+            _link_latest(rows)
             raise SweepInterrupted(_ordered(rows, cases, periods), e.signum) from None
         finally:
             if bar is not None:
                 bar.close()
+        _link_latest(rows)
     return _ordered(rows, cases, periods)
+
+
+def _link_latest(rows):
+    """``OUT/<period>/<label>`` -> ``<label>-<key>``: a stable name for the run each finished
+    row describes (scripts and ``plot-day`` can name it without the key).  A real folder of
+    that name (a layout of older versions) is left alone."""
+    for r in rows:
+        if r.get("status") != "ok" or not r.get("dir"):
+            continue
+        d = Path(r["dir"])
+        link = d.parent / d.name.rsplit("-", 1)[0]
+        if link.exists() and not link.is_symlink():
+            continue
+        tmp = link.with_name(f".{link.name}.{os.getpid()}.link")
+        with contextlib.suppress(OSError):
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp)
+            os.symlink(d.name, tmp)
+            os.replace(tmp, link)  # atomic: the name always points at a whole run
 
 
 def _ordered(rows, cases, periods):
