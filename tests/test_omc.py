@@ -233,10 +233,14 @@ def models(omc, package):
 
     TwoControllers is simulated with controller a raising in exchange (through
     simulate(simflags=...), so the error is read where a user reads it); its
-    executable then serves every other TwoControllers case.
+    executable then serves every other TwoControllers case.  omc gets an empty
+    library folder: the core of PyCtrl needs no Modelica Standard Library,
+    although the package's uses annotation names it for the building examples.
     """
     work = package.parent / "tests"
     work.mkdir()
+    no_msl = package.parent / "empty-omlibrary"
+    no_msl.mkdir()
     (work / "raise.txt").write_text("targetA=pyctrl_fixtures.core:RaisesInExchange\n"
                                     'settingsA={"fail_at": 30}\n')
     script = (f'loadFile("{package / "package.mo"}"); getErrorString();\n'
@@ -244,10 +248,11 @@ def models(omc, package):
               'simulate(PyCtrlTests.TwoControllers, fileNamePrefix="TwoControllers",'
               ' simflags="-overrideFile=raise.txt"); getErrorString();\n'
               'simulate(PyCtrlTests.Rebuilt, fileNamePrefix="Rebuilt"); getErrorString();\n')
-    out = _omc.run_script(omc, script, work, name="models.mos")
+    out = _omc.run_script(omc, script, work, name="models.mos", env=dict(os.environ, OPENMODELICALIBRARY=str(no_msl)))
     records = _omc.simulate_records(out)
     assert len(records) == 2, out[-3000:]
     assert not _omc_errors(out), out[-3000:]
+    assert "loaded package Modelica" not in out, "omc found an MSL anyway: the models did not run without it"
     return {"work": work, "two": records[0], "rebuilt": records[1]}
 
 
