@@ -14,7 +14,9 @@ these tests
 - stop a simulation with the Python text for unknown settings, a missing
   module, invalid JSON and a raising exchange;
 - run two controllers in one model, and construct, destroy and construct
-  controllers again in one process (tests/modelica/PyCtrlTests.mo).
+  controllers again in one process (tests/modelica/PyCtrlTests.mo, compiled
+  without the Modelica Standard Library, which the core does not need);
+- simulate HysteresisRoom from the pip-installed copy of the package, in place.
 
 omc writes the generated code and executables into the folder it runs in,
 so the tests work on a copy of the source tree's package in a temporary

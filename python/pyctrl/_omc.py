@@ -11,6 +11,12 @@ Where omc is looked for, in order:
 omc finds the Modelica Standard Library only through ``OPENMODELICALIBRARY``;
 :func:`environment` sets it to ``<prefix>/lib/omlibrary`` when that folder
 exists beside the omc found and the variable is not set already.
+
+Running: :func:`run_script` (script text), :func:`run_mos` (a shipped ``.mos``
+file, in its folder), :func:`run_executable` (a built simulation executable
+again, e.g. with ``-overrideFile``).  Reading: :func:`simulate_records` and
+:func:`simulate_messages` (the Python error of a failed simulation is in
+``messages``, not in ``getErrorString()``), :func:`read_result`.
 """
 from __future__ import annotations
 
