@@ -224,13 +224,11 @@ def _sweep_run(args):
         return _sweep(args, sweep, parse_period, t0)
     except sweep.SweepInterrupted:
         raise
-    except KeyboardInterrupt:  # before the sweep installed its handlers: nothing was run
-        return _fail("sweep", "interrupted before any run started", 128 + 2)
+    except KeyboardInterrupt:  # outside the sweep's own handlers (checks, plots)
+        return _fail("sweep", "interrupted; the finished runs are kept", 128 + 2)
 
 
 def _sweep(args, sweep, parse_period, t0):
-    import time
-
     from ..errors import PyctrlError
 
     try:
@@ -246,6 +244,19 @@ def _sweep(args, sweep, parse_period, t0):
         sweep.check_output_dir(args.output)
     except PyctrlError as e:
         return _fail("sweep", e, EXIT_BAD_INPUT)
+    try:
+        # One hold from the first run to the last line of the summary: no other sweep writes here.
+        with sweep.hold(args.output):
+            return _sweep_and_summarise(args, sweep, cases, periods, t0)
+    except sweep.SweepBusy as e:
+        return _fail("sweep", e, EXIT_BAD_INPUT)
+
+
+def _sweep_and_summarise(args, sweep, cases, periods, t0):
+    import time
+
+    from ..errors import PyctrlError
+
     try:
         rows = sweep.execute(cases, periods, args.output, seed=args.seed, dask=args.dask, workers=args.workers,
                              progress=not args.no_progress, weather=args.weather,

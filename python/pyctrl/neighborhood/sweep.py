@@ -344,20 +344,27 @@ def _read_json(path):
 
 # --------------------------------------------------------------------------- the lock
 
-class _Lock:
-    """``OUT/.sweep.lock``: an exclusive flock, so a second sweep on the folder is refused.
+_HELD = {}  # lock path -> [fd, depth]: this process's locks, so that nested holds are one
 
-    The kernel drops an flock when its holder dies in any way (also kill -9), so a lock
-    file left by a dead sweep does not block: its pid is only read for the message.
+
+class hold:
+    """``with hold(OUT):`` this process writes into OUT; any other sweep on it is refused.
+
+    ``OUT/.sweep.lock`` is an exclusive flock.  The kernel drops an flock when its holder
+    dies in any way (also kill -9), so a lock file left by a dead sweep does not block: its
+    pid is only read for the message.  Holds nest within a process (:func:`execute` takes one,
+    and the command line holds it from the first run to the last line of the summary).
     """
 
     def __init__(self, out):
-        self.path = Path(out) / LOCK_NAME
-        self.fd = None
+        self.path = str(Path(out).resolve() / LOCK_NAME)
 
     def __enter__(self):
         import fcntl
 
+        if self.path in _HELD:
+            _HELD[self.path][1] += 1
+            return self
         fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -367,19 +374,23 @@ class _Lock:
             finally:
                 os.close(fd)
             who = f"pid {holder[0]}" if holder else "another process"
-            raise SweepBusy(f"output folder {self.path.parent} is in use by another sweep ({who}, lock "
+            raise SweepBusy(f"output folder {Path(self.path).parent} is in use by another sweep ({who}, lock "
                             f"{self.path}); wait for it to end or stop it, or give another --output") from None
         os.ftruncate(fd, 0)
         os.write(fd, f"{os.getpid()} {time.strftime('%Y-%m-%dT%H:%M:%S')}\n".encode())
-        self.fd = fd
+        _HELD[self.path] = [fd, 1]
         return self
 
     def __exit__(self, *exc):
-        if self.fd is not None:
+        held = _HELD.get(self.path)
+        if held is None:
+            return
+        held[1] -= 1
+        if held[1] == 0:
+            del _HELD[self.path]
             with contextlib.suppress(OSError):
-                os.ftruncate(self.fd, 0)
-            os.close(self.fd)  # releases the flock; the file stays, empty, for the next sweep
-            self.fd = None
+                os.ftruncate(held[0], 0)
+            os.close(held[0])  # releases the flock; the file stays, empty, for the next sweep
 
 
 # --------------------------------------------------------------------------- workers
@@ -657,7 +668,7 @@ def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True,
         raise SettingsError("no period to run")
     out = check_output_dir(out).resolve()
     weather = None if weather in (None, "synthetic") else str(Path(weather).resolve())
-    with _Lock(out), _Stop() as stop:
+    with hold(out), _Stop() as stop:
         rows, todo, bar = [], [], None
         try:
             for period in periods:
@@ -754,9 +765,17 @@ def _dispatch_local(specs, workers, timeout, bar, stop):
 
 
 def _dispatch_dask(specs, dask, timeout, bar, stop):
-    from distributed import Client
-
-    client = dask if isinstance(dask, Client) else Client(dask)
+    try:
+        from distributed import Client
+    except ImportError:
+        raise SettingsError("--dask needs the 'distributed' package (pip install distributed)") from None
+    if isinstance(dask, Client):
+        client = dask
+    else:
+        try:
+            client = Client(dask)
+        except Exception as e:  # OSError, TimeoutError, ValueError for a malformed address
+            raise SettingsError(f"--dask {dask}: cannot connect to the scheduler: {_error_text(e)}") from None
     rows = []
     try:
         futures = {client.submit(run_isolated, s, timeout, pure=False): s for s in specs}
