@@ -13,7 +13,9 @@ relative tolerance of 1e-8.  Sample by sample:
   CVODE BDF, atol 1e-8); the difference shrinks with the tolerance (measured on the
   building: 4.6e-6 K at 1e-8, 1.7e-7 K at 1e-10), so it is solver error, not a
   difference of model;
-- the weather each side sees (T_out, GHI, I_south) agrees to rounding.
+- the weather each side sees (T_out, GHI, I_south) agrees to rounding;
+- the energy accounts E_heat, E_sun, E_out agree, and the twin's balance
+  E_heat + E_sun - E_out = U(t) - U(0) closes.
 
 Also, without simulating again: the twins have the C models' states (same names,
 up to Hydronic's water states, see ``HYDRONIC_STATE_NAMES``) and the C parameters
@@ -74,6 +76,14 @@ def omc():
         if _omc.required():
             pytest.fail(_omc.not_found_message() + f" ({_omc.REQUIRE_ENV}=1)")
         pytest.skip(_omc.not_found_message())
+    # The twins read their weather with the MSL; without it every compile would
+    # fail with a long omc log instead of this line.
+    if not _omc.has_library(path, "Modelica", "4.1.0"):
+        msg = (f"{path} cannot load the Modelica Standard Library 4.1.0 (set OPENMODELICALIBRARY "
+               f"to the folder holding 'Modelica 4.1.0')")
+        if _omc.required():
+            pytest.fail(msg)
+        pytest.skip(msg)
     return path
 
 
@@ -192,6 +202,21 @@ def test_both_see_the_same_weather(twin):
         d = float(np.max(np.abs(m[name] - c[name])))
         assert d <= WEATHER_TOL * scale, f"{twin['cls']}: {name} differs by up to {d:.3g}"
     assert np.max(c["GHI"]) > 50, "the two days have no sun: the comparison would not test the irradiance"
+
+
+def test_energy_accounts_agree_and_balance(twin):
+    """E_heat, E_sun, E_out agree with the C model, and E_heat + E_sun - E_out = U(t) - U(0) in the twin."""
+    names = ["time", "E_heat", "E_sun", "E_out", "U"]
+    m = _omc.read_result(twin["omc_mat"], names)
+    c = _omc.read_result(twin["c_mat"], names)
+    for name in names[1:4]:
+        scale = float(np.max(np.abs(c[name])))
+        assert scale > 1.0, f"{name} stays below 1 kWh: the comparison would not test it"
+        d = abs(float(m[name][-1]) - float(c[name][-1]))
+        assert d <= 1e-5 * scale, f"{twin['cls']}: {name} at the end differs by {d:.3g} kWh"
+    residual = m["E_heat"] + m["E_sun"] - m["E_out"] - (m["U"] - m["U"][0])
+    assert float(np.max(np.abs(residual))) <= 1e-6 * float(np.max(np.abs(m["E_out"]))), \
+        f"{twin['cls']}: the energy balance does not close (residual {np.max(np.abs(residual)):.3g} kWh)"
 
 
 def describe(sim, model):
