@@ -219,7 +219,9 @@ def test_hysteresis_subclass_is_called_once_per_sample(room, tmp_path):
                          'con.settings={"log": "count.log"}\n')
     counted = _room_run(room, tmp_path, f"-overrideFile={overrides}")
     samples = int(room["stop"] // room["period"]) + 1
-    assert _lines(tmp_path / "count.log")[-1].split()[2:] == [f"calls={samples}", "repeated_times=0"]
+    log = _lines(tmp_path / "count.log")
+    assert log, "the subclass's close() wrote nothing: was it built?"
+    assert log[-1].split()[2:] == [f"calls={samples}", "repeated_times=0"], log
     plain = _room_run(room, tmp_path)
     instants = np.arange(samples) * room["period"]
     assert np.array_equal(counted["y"][_after_events(counted["time"], instants)],
