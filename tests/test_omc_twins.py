@@ -19,8 +19,8 @@ relative tolerance of 1e-8.  Sample by sample:
 
 Also, without simulating again: the twins have the C models' states (same names,
 up to Hydronic's water states, see ``HYDRONIC_STATE_NAMES``) and the C parameters
-with the same defaults and units.  With the Uccle TMY3 file of ../shared (when
-present) the compiled Building is run once more, only the weather file changed.
+with the same defaults and units.  The compiled Building is run again with only the
+weather changed: the analytic default, and the Uccle TMY3 file of ../shared when present.
 
 omc is found by pyctrl._omc (PYCTRL_OMC, PATH, OPENMODELICAHOME); without it the
 tests skip, unless PYCTRL_REQUIRE_OPENMODELICA=1 (CI), then they fail.  The compile
@@ -254,22 +254,31 @@ def test_same_parameters_defaults_and_units(twin):
         assert unit == v["unit"], f"{v['name']}: unit {unit!r} in Modelica, {v['unit']!r} in C"
 
 
-def test_building_on_the_uccle_file(twin, tmp_path):
-    """The compiled Building rerun with the Uccle TMY3 file (only the weather changes)."""
+@pytest.mark.parametrize("source", ["analytic", "uccle"])
+def test_building_with_other_weather(twin, source, tmp_path):
+    """The compiled Building rerun with only the weather changed: the analytic default
+    (weatherFile = "", the C model's weather = "") and the Uccle TMY3 file when present."""
     if twin["cls"] != "Building":
         pytest.skip("run for Building only, to keep the test short")
-    if not UCCLE.is_file():
-        pytest.skip(f"no Uccle weather file at {UCCLE} (../shared is not there); the synthetic file was compared")
+    if source == "analytic":
+        weather = ""
+    else:
+        if not UCCLE.is_file():
+            pytest.skip(f"no Uccle weather file at {UCCLE} (../shared is not there); the synthetic file was compared")
+        weather = str(UCCLE)
     exe = twin["work"] / twin["cls"]
-    out = tmp_path / "uccle_omc.mat"
-    p = subprocess.run([str(exe), f"-override=weatherFile={UCCLE}", f"-r={out}"], cwd=twin["work"],
+    out = tmp_path / f"{source}_omc.mat"
+    # Only parameters can be overridden: the tolerance stays the compiled one.
+    p = subprocess.run([str(exe), f"-override=weatherFile={weather}", f"-r={out}"], cwd=twin["work"],
                        env=_omc.environment(_omc.find_omc()), capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-2000:]
-    c_mat = run_sim(twin["sim"], twin["model"], UCCLE, tmp_path / "uccle_c.mat")
+    c_mat = run_sim(twin["sim"], twin["model"], weather, tmp_path / f"{source}_c.mat")
     m, c = at_samples(out, c_mat)
     for z in ZONES:
-        assert np.array_equal(m[f"y{z}"], c[f"y{z}"]), f"Uccle: y{z} differs"
+        assert np.array_equal(m[f"y{z}"], c[f"y{z}"]), f"{source} weather: y{z} differs"
     dT = max(float(np.max(np.abs(m[f"T{z}"] - c[f"T{z}"]))) for z in ZONES)
-    print(f"Building on Uccle: max |dT| = {dT:.2e} K")
+    print(f"Building, {source} weather: max |dT| = {dT:.2e} K")
     assert dT <= T_TOL
-    assert float(np.max(np.abs(m["T_out"] - c["T_out"]))) <= WEATHER_TOL * 50
+    for name in ("T_out", "GHI", "I_south"):
+        scale = max(1.0, float(np.max(np.abs(c[name]))))
+        assert float(np.max(np.abs(m[name] - c[name]))) <= WEATHER_TOL * scale, f"{source} weather: {name} differs"
