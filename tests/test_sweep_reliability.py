@@ -208,6 +208,32 @@ def test_sigint_during_a_sweep_exits_130_and_keeps_the_finished_runs(tmp_path, s
     assert "interrupted" in (out / "summary.md").read_text()
 
 
+def test_a_second_signal_stops_at_once_and_kills_the_workers(tmp_path):
+    # The sweep's handler, driven directly: the first signal only asks for a stop (the loop
+    # then ends the workers and writes the summary); the second ends the process at once.
+    code = f"""
+import signal, subprocess, sys
+from pyctrl.neighborhood.sweep import _Stop
+class W:
+    def __init__(self): self.p = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)"])
+    def kill(self): self.p.kill()
+w = W()
+open({str(tmp_path / "child")!r}, "w").write(str(w.p.pid))
+with _Stop() as stop:
+    stop.preparing = False
+    stop.workers = [w]
+    signal.raise_signal(signal.SIGTERM)
+    assert stop.signum == signal.SIGTERM
+    print("first signal: still running", flush=True)
+    signal.raise_signal(signal.SIGTERM)
+    print("not reached", flush=True)
+"""
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=PATIENCE_S)
+    assert proc.returncode == 128 + signal.SIGTERM, proc.stderr
+    assert "first signal: still running" in proc.stdout and "not reached" not in proc.stdout
+    wait_for(lambda: not alive(read_pid(tmp_path / "child")), "the worker to be killed")
+
+
 def test_a_stale_lock_of_a_dead_sweep_does_not_block(tmp_path, scenario_seed0):
     out = primed(tmp_path, scenario_seed0)
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
