@@ -96,6 +96,15 @@ def test_short_benchmark_writes_csv_json_and_plots(short_bench):
     assert Path(report["config"]["weather"]) == (short_bench / "weather_synthetic.mos").resolve()
 
 
+def test_plots_can_be_redrawn_from_the_csv(short_bench, tmp_path):
+    """``python -m pyctrl.bench.plots``: the figures from a coupling.csv alone (how docs/img is drawn)."""
+    p = subprocess.run([sys.executable, "-m", "pyctrl.bench.plots", str(short_bench / "coupling.csv"), "--days", "1",
+                        "-o", str(tmp_path)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    for model in MODELS:
+        assert (tmp_path / f"coupling_{model}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
 @pytest.mark.parametrize("model", MODELS)
 def test_every_method_gives_the_same_switching_and_temperatures(short_bench, model):
     from pyctrl.bench.coupling import read_trajectory
@@ -296,6 +305,29 @@ def test_omc_buildings_runs_where_the_library_is_set_up(omc_bench):
     assert "omc_buildings" in methods
     agreement = {r["method"]: r for r in json.loads((out / "coupling.json").read_text())["agreement_with_native"]}
     assert agreement["omc_buildings"]["command_mismatches"] == 0
+
+
+@pytestmark_omc
+def test_bench_calls_measures_each_omc_method(tmp_path, capsys):
+    """``pyctrl bench calls`` on two short lengths: omc's timers, max RSS, the same temperatures."""
+    _omc_or_skip()
+    from pyctrl.cli import main
+
+    rc = main(["bench", "calls", "--calls", "50,200", "--methods", "omc_native,omc_pyctrl", "--quiet",
+               "--output", str(tmp_path)])
+    assert rc == 0, capsys.readouterr().err
+    report = json.loads((tmp_path / "calls.json").read_text())
+    rows = {(r["calls"], r["method"]): r for r in report["results"]}
+    assert set(rows) == {(n, m) for n in (50, 200) for m in ("omc_native", "omc_pyctrl")}
+    for (n, m), r in rows.items():
+        assert r["loop_s"] > 0 and r["init_s"] >= 0
+        assert r["max_dT_K_vs_native"] == 0.0, (n, m)
+        if Path("/usr/bin/time").is_file():
+            # The embedded interpreter alone is several MB.
+            assert r["max_rss_mb"] > 1
+        if m == "omc_native":
+            assert r["us_per_call_over_native"] == 0.0
+    assert "us/call over native" in capsys.readouterr().out
 
 
 def test_omc_method_without_a_modelica_twin_is_skipped_with_a_message(tmp_path, capsys):

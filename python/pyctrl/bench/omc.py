@@ -323,7 +323,8 @@ def phases(stats: Dict[str, float]) -> Dict[str, float]:
     - event_s: event-handling alone;
     - run_s: everything after the initialisation (loop_s plus the solver's own work, steps,
       output and overhead), that is total minus init_s;
-    - total_s: omc's total.
+    - total_s: omc's total;
+    - cpu_s: the process's CPU time, user + system (not one of omc's timers).
     """
     try:
         init = stats["pre-initialization"] + stats["initialization"]
@@ -332,7 +333,8 @@ def phases(stats: Dict[str, float]) -> Dict[str, float]:
                 "event_s": stats["event-handling"],
                 # omc's total leaves out reading the XML files.
                 "run_s": stats["total"] - init,
-                "total_s": stats["total"]}
+                "total_s": stats["total"],
+                "cpu_s": stats.get("process cpu", float("nan"))}
     except KeyError as e:
         raise ValueError(f"no {e.args[0]!r} timer in omc's LOG_STATS output") from None
 
@@ -374,13 +376,20 @@ def run_executable(ex: Executable, step: float, stop_time: float, rtol: float, r
     cmd = (wrap or []) + [str(ex.exe), "-lv=LOG_STATS", f"-f={setup}", f"-override={m.period}={step!r}",
                           f"-r={Path(result).resolve()}", *flags]
     env = dict(ex.env, **(extra_env or {}))
+    import resource
+
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     p = subprocess.run(cmd, cwd=ex.folder, env=env, capture_output=True, text=True)
     wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     if p.returncode != 0 or "The simulation finished successfully" not in p.stdout:
         raise RuntimeError(f"{ex.method} on {ex.model} at step {step:g} s: {' '.join(cmd)} exited with "
                            f"{p.returncode}:\n{p.stdout[-3000:]}\n{p.stderr[-2000:]}")
     stats = parse_stats(p.stdout)
+    # The process's CPU time (user + system): less sensitive than omc's real-time timers to
+    # other work on a shared machine (runs are sequential, so the children's delta is this run).
+    stats["process cpu"] = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
     if stats.get("time events", 0) < n + 1:
         raise RuntimeError(f"{ex.method} on {ex.model}: {stats.get('time events', 0)} time events for {n + 1} "
                            f"samples; did -override of {m.period} take effect?")
@@ -483,13 +492,14 @@ def per_call(calls: List[int], step: float, folder: Path, methods=METHOD_NAMES, 
 
 def format_calls(report: dict) -> str:
     lines = [f"{'calls':>9s}{'method':>15s}{'init_s':>9s}{'loop_s':>10s}{'us/call over native':>21s}"
-             f"{'max RSS MB':>12s}{'max dT K':>10s}"]
+             f"{'cpu_s':>9s}{'max RSS MB':>12s}{'max dT K':>10s}"]
     for r in report["results"]:
         rss = "-" if r["max_rss_mb"] is None else f"{r['max_rss_mb']:.1f}"
         lines.append(f"{r['calls']:9d}{r['method']:>15s}{r['init_s']:9.3f}{r['loop_s']:10.3f}"
-                     f"{r['us_per_call_over_native']:21.2f}{rss:>12s}{r['max_dT_K_vs_native']:10.2g}")
+                     f"{r['us_per_call_over_native']:21.2f}{r['cpu_s']:9.3f}{rss:>12s}"
+                     f"{r['max_dT_K_vs_native']:10.2g}")
     lines.append(f"HysteresisRoom at a {report['step_s']:g} s step, median of {report['repeat']}; loop = omc's "
-                 f"simulation + event-handling")
+                 f"simulation + event-handling (real time); cpu = the process's user + system time")
     return "\n".join(lines)
 
 

@@ -14,6 +14,10 @@ STYLE = {
     "spawn": dict(color="tab:red", marker="^"),
     "fmu": dict(color="tab:purple", marker="D"),
     "restart": dict(color="tab:brown", marker="v"),
+    # OpenModelica: dashed, the same colours as their pyctrl-sim counterparts.
+    "omc_native": dict(color="tab:blue", marker="o", linestyle="--", markerfacecolor="white"),
+    "omc_pyctrl": dict(color="tab:green", marker="s", linestyle="--", markerfacecolor="white"),
+    "omc_buildings": dict(color="tab:pink", marker="P", linestyle="--"),
 }
 
 
@@ -111,3 +115,60 @@ def figure1(data: dict, path: Path, days: float) -> Path:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return Path(path)
+
+
+def report_from_csv(path: Path, days: float = 7.0) -> dict:
+    """A report dict (enough for :func:`coupling_plots`) from a ``coupling.csv``.
+
+    Lets the figures be redrawn from a CSV that merges several runs (docs/coupling.csv).
+    """
+    import csv
+
+    with open(path, newline="", encoding="ascii") as f:
+        rows = list(csv.DictReader(f))
+    results, models, methods = [], [], []
+    for r in rows:
+        results.append({"model": r["model"], "method": r["method"], "step_s": float(r["step_s"]),
+                        "wall_s": float(r["wall_s"]), "states": int(r["states"]), "runs": int(r["runs"]),
+                        "extrapolated": r["extrapolated"] == "true"})
+        if r["model"] not in models:
+            models.append(r["model"])
+        if r["method"] not in methods:
+            methods.append(r["method"])
+    from . import methods as M
+
+    order = [m for m in M.METHODS if m in methods] + [m for m in methods if m not in M.METHODS]
+    max_calls = min((int(r["calls"]) for r in rows if r["extrapolated"] == "true"), default=0)
+    return {"config": {"models": models, "methods": order, "days": days,
+                       "repeat": max(x["runs"] for x in results), "max_calls": max_calls},
+            "results": results, "labels": {n: M.METHODS[n].label for n in order if n in M.METHODS}}
+
+
+def _main(argv=None) -> int:
+    import argparse
+    import sys
+
+    ap = argparse.ArgumentParser(prog="python -m pyctrl.bench.plots",
+                                 description="Redraw coupling_<model>.png from a coupling.csv.")
+    ap.add_argument("csv", help="a coupling.csv (pyctrl bench coupling, or several runs merged)")
+    ap.add_argument("--days", type=float, default=7.0, help="simulated days of the runs (default 7)")
+    ap.add_argument("--output", "-o", required=True, help="folder for the PNG files")
+    args = ap.parse_args(argv)
+    try:
+        report = report_from_csv(Path(args.csv), args.days)
+    except (OSError, KeyError, ValueError) as e:
+        print(f"python -m pyctrl.bench.plots: {args.csv}: {e}", file=sys.stderr)
+        return 1
+    try:
+        Path(args.output).mkdir(parents=True, exist_ok=True)
+        paths = coupling_plots(report, Path(args.output))
+    except OSError as e:
+        print(f"python -m pyctrl.bench.plots: --output {args.output}: {e}", file=sys.stderr)
+        return 1
+    for p in paths:
+        print(p)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(_main())
