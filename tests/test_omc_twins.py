@@ -282,3 +282,21 @@ def test_building_with_other_weather(twin, source, tmp_path):
     for name in ("T_out", "GHI", "I_south"):
         scale = max(1.0, float(np.max(np.abs(c[name]))))
         assert float(np.max(np.abs(m[name] - c[name]))) <= WEATHER_TOL * scale, f"{source} weather: {name} differs"
+
+
+def test_bad_weather_file_stops_with_a_message_naming_it(twin, weather_file, tmp_path):
+    """A missing file and a TMY3 file without its #LOCATION line stop the twin at
+    initialisation with one line naming the file (the compiled Building, rerun)."""
+    if twin["cls"] != "Building":
+        pytest.skip("run for Building only, to keep the test short")
+    no_location = tmp_path / "no_location.mos"
+    no_location.write_text("".join(line for line in weather_file.read_text().splitlines(keepends=True)
+                                   if not line.startswith("#LOCATION")))
+    missing = tmp_path / "missing.mos"
+    for path, expect in ((missing, "Not possible to open file"), (no_location, 'no "#LOCATION,..." header line')):
+        p = subprocess.run([str(twin["work"] / twin["cls"]), f"-override=weatherFile={path}",
+                            f"-r={tmp_path / 'bad.mat'}"], cwd=twin["work"], env=_omc.environment(_omc.find_omc()),
+                           capture_output=True, text=True, timeout=600)
+        assert p.returncode != 0, f"the twin ran with the weather file {path}"
+        lines = [ln for ln in (p.stdout + p.stderr).splitlines() if str(path) in ln]
+        assert any(expect in ln for ln in lines), f"{path}: no message {expect!r} naming the file:\n{p.stdout[-2000:]}"

@@ -1,6 +1,7 @@
 within PyCtrl.Examples.BaseClasses;
 record ExteriorWallLayers "Layers of the exterior wall, from inside (cells 1, 3, 3, 2)"
   // SPDX-License-Identifier: BSD-3-Clause
+  extends Modelica.Icons.Record;
   // Defaults and descriptions are those of csrc/models/building/building.h.
   parameter Layer plaster(d=0.015, lambda=0.52, rho=1300, c=1000) "Inner plaster (1 cell)";
   parameter Layer brick_in(d=0.14, lambda=0.6, rho=1500, c=840) "Inner brick leaf (3 cells)";

@@ -1,6 +1,7 @@
 within PyCtrl.Examples.BaseClasses;
 record FloorLayers "Layers of the floor on ground, from inside (cells 2, 2, 2, 3)"
   // SPDX-License-Identifier: BSD-3-Clause
+  extends Modelica.Icons.Record;
   // Defaults and descriptions are those of csrc/models/building/building.h.
   parameter Layer screed(d=0.06, lambda=1.4, rho=2000, c=1000) "Screed (2 cells)";
   parameter Layer concrete(d=0.15, lambda=2.3, rho=2400, c=1000) "Concrete slab (2 cells)";

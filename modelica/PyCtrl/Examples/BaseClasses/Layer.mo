@@ -1,6 +1,7 @@
 within PyCtrl.Examples.BaseClasses;
 record Layer "Homogeneous layer of a construction: thickness and material properties"
   // SPDX-License-Identifier: BSD-3-Clause
+  extends Modelica.Icons.Record;
   parameter Real d(unit="m") "Thickness";
   parameter Real lambda(unit="W/(m.K)") "Thermal conductivity";
   parameter Real rho(unit="kg/m3") "Density";

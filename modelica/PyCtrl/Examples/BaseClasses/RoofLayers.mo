@@ -1,6 +1,7 @@
 within PyCtrl.Examples.BaseClasses;
 record RoofLayers "Layers of the flat roof, from inside (cells 1, 3, 4, 1)"
   // SPDX-License-Identifier: BSD-3-Clause
+  extends Modelica.Icons.Record;
   // Defaults and descriptions are those of csrc/models/building/building.h.
   parameter Layer plaster(d=0.01, lambda=0.52, rho=1300, c=1000) "Ceiling plaster (1 cell)";
   parameter Layer concrete(d=0.15, lambda=2.3, rho=2400, c=1000) "Concrete deck (3 cells)";

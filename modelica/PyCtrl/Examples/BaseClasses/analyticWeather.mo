@@ -1,6 +1,7 @@
 within PyCtrl.Examples.BaseClasses;
 function analyticWeather "The analytic default weather: sines for temperature, an attenuated clear-sky beam"
   // SPDX-License-Identifier: BSD-3-Clause
+  extends Modelica.Icons.Function;
   // Deliberately simple, so that the models run without any file; the same
   // formulas as analytic_at() in csrc/models/weather.c.
   input Real latitude(unit="deg") "Latitude, north positive";

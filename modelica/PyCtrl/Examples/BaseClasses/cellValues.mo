@@ -1,6 +1,7 @@
 within PyCtrl.Examples.BaseClasses;
 function cellValues "Repeat each layer's value once per cell of that layer"
   // SPDX-License-Identifier: BSD-3-Clause
+  extends Modelica.Icons.Function;
   input Real v[:] "One value per layer";
   input Integer nCells[size(v, 1)] "Cells of each layer";
   output Real y[sum(nCells)] "One value per cell, from inside";

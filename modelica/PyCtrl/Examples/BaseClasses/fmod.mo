@@ -1,6 +1,7 @@
 within PyCtrl.Examples.BaseClasses;
 function fmod "Remainder of x/y with the sign of x, like C's fmod (Modelica's mod takes the sign of y)"
   // SPDX-License-Identifier: BSD-3-Clause
+  extends Modelica.Icons.Function;
   // The twins must wrap times exactly as csrc/models/weather.c does; in a
   // function the truncation triggers no event.
   input Real x "Dividend";

@@ -1,6 +1,7 @@
 within PyCtrl.Examples.BaseClasses;
 impure function readTMY3Header "Rows and site of a TMY3 .mos weather file: {rows, latitude, longitude, time zone}"
   // SPDX-License-Identifier: BSD-3-Clause
+  extends Modelica.Icons.Function;
   // What csrc/models/weather.c takes from the header: the row count of the
   // declaration "double tab1(8760,30)" and fields 7-9 of the "#LOCATION,"
   // line.  The table itself is read by the MSL (CombiTable1D).

@@ -1,6 +1,7 @@
 within PyCtrl.Examples.BaseClasses;
 function sunPosition "Unit vector towards the sun (east, north, up) at a site and time"
   // SPDX-License-Identifier: BSD-3-Clause
+  extends Modelica.Icons.Function;
   // Declination and equation of time by Spencer's Fourier series (J.W.
   // Spencer 1971, as given in Duffie & Beckman), hour angle from local
   // standard time, longitude and time zone: csrc/models/weather.c.

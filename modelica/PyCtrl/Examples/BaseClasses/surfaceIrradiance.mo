@@ -1,6 +1,7 @@
 within PyCtrl.Examples.BaseClasses;
 function surfaceIrradiance "Irradiance on a tilted plane: beam, isotropic sky diffuse and ground reflection"
   // SPDX-License-Identifier: BSD-3-Clause
+  extends Modelica.Icons.Function;
   input Real sun[3] "Unit vector towards the sun (east, north, up)";
   input Real dni(unit="W/m2") "Direct normal irradiance";
   input Real dhi(unit="W/m2") "Diffuse horizontal irradiance";

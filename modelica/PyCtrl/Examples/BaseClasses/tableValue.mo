@@ -1,6 +1,7 @@
 within PyCtrl.Examples.BaseClasses;
 function tableValue "One column of a regular weather table at a time: linear interpolation, periodic wrap"
   // SPDX-License-Identifier: BSD-3-Clause
+  extends Modelica.Icons.Function;
   // table_at() of csrc/models/weather.c.  The rows are fetched from the
   // MSL table at their cell centres with constant segments, so the value
   // of row k is exact and the interpolation and the wrap from the last row
