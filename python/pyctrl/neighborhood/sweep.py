@@ -432,9 +432,6 @@ def _worker_main():
     # sweep puts it into error.json as the place where the run died.
     crash = open(d / "crash.log", "w")
     faulthandler.enable(crash, all_threads=True)
-    for signum in (signal.SIGTERM, signal.SIGUSR1):
-        with contextlib.suppress(RuntimeError, ValueError):
-            faulthandler.register(signum, crash, all_threads=True, chain=True)
     try:
         row = run_one(Case(**spec["case"]), spec["period"], spec["out"], spec["seed"], spec["scenario"],
                       spec["weather"], spec["key"])
