@@ -123,16 +123,18 @@ def _omc_table(report):
     if not rows:
         return []
     lines = ["", f"{'model':10s}{'step_s':>8s}{'method':>15s}{'init_s':>9s}{'loop_s':>9s}{'event_s':>9s}"
-                 f"{'run_s':>9s}{'loop/native':>13s}{'run/native':>12s}"]
+                 f"{'run_s':>9s}{'cpu_s':>9s}{'loop/native':>13s}{'run/native':>12s}{'cpu/native':>12s}"]
     base = {(r["model"], r["step_s"]): r for r in rows if r["method"] == "omc_native"}
     for r in rows:
         b = base.get((r["model"], r["step_s"]))
         loop = f"{r['loop_s'] / b['loop_s']:.3f}" if b else "-"
         run = f"{r['run_s'] / b['run_s']:.3f}" if b else "-"
+        cpu = f"{r['cpu_s'] / b['cpu_s']:.3f}" if b else "-"
         lines.append(f"{r['model']:10s}{r['step_s']:8g}{r['method']:>15s}{r['init_s']:9.4f}{r['loop_s']:9.4f}"
-                     f"{r['event_s']:9.4f}{r['run_s']:9.4f}{loop:>13s}{run:>12s}")
+                     f"{r['event_s']:9.4f}{r['run_s']:9.4f}{r['cpu_s']:9.3f}{loop:>13s}{run:>12s}{cpu:>12s}")
     lines.append("omc LOG_STATS seconds, median: init = pre-initialization + initialization, loop = simulation + "
-                 "event-handling, run = all after the initialisation (solver included); ratios to omc_native")
+                 "event-handling, run = all after the initialisation (solver included), cpu = process user + system "
+                 "time; ratios to omc_native")
     return lines
 
 

@@ -12,7 +12,8 @@ Writes into the output folder:
 - ``coupling.csv``: model, method, step_s, wall_s (median over the runs), runs, states,
   extrapolated, measured_horizon_s, calls, and for the omc methods the medians of omc's own
   timers: init_s (pre-initialization + initialization), loop_s (simulation + event-handling),
-  event_s (event-handling alone) and run_s (all after the initialisation, solver included);
+  event_s (event-handling alone), run_s (all after the initialisation, solver included) and
+  cpu_s (the process's user + system CPU time, which other work on the machine disturbs less);
 - ``coupling.json``: the configuration, every run's time, and the agreement of every
   method with the native run (largest zone temperature difference, command mismatches);
 - ``coupling_<model>.png``: time against step, log-log, one line per method;
@@ -48,7 +49,7 @@ from . import methods as M
 FIGURE1_STEP = 900.0
 
 CSV_COLUMNS = ("model", "method", "step_s", "wall_s", "runs", "states", "extrapolated", "measured_horizon_s",
-               "calls", "init_s", "loop_s", "event_s", "run_s")
+               "calls", "init_s", "loop_s", "event_s", "run_s", "cpu_s")
 #: The models that figure 1 shows (zones T1..T3, heat Q1..Q3, outdoor T_out).
 FIGURE1_MODELS = ("building", "hydronic")
 
@@ -247,7 +248,7 @@ def run(cfg: Config) -> dict:
             "extrapolated": any(r.extrapolated for r in rs),
             "measured_horizon_s": min(r.measured_horizon_s for r in rs), "calls": rs[0].calls,
             **{k: (statistics.median(r.phases[k] for r in rs) if rs[0].phases else None)
-               for k in ("init_s", "loop_s", "event_s", "run_s")},
+               for k in ("init_s", "loop_s", "event_s", "run_s", "cpu_s")},
         })
     rows.sort(key=lambda r: (cfg.models.index(r["model"]), r["step_s"], cfg.methods.index(r["method"])))
     with open(cfg.output / "coupling.csv", "w", newline="", encoding="ascii") as f:
@@ -256,7 +257,7 @@ def run(cfg: Config) -> dict:
         for r in rows:
             w.writerow({**r, "wall_s": f"{r['wall_s']:.6g}", "extrapolated": str(r["extrapolated"]).lower(),
                         **{k: ("" if r[k] is None else f"{r[k]:.6g}")
-                           for k in ("init_s", "loop_s", "event_s", "run_s")}})
+                           for k in ("init_s", "loop_s", "event_s", "run_s", "cpu_s")}})
 
     # Agreement with the native run, from the last repetition's trajectories.
     agreement = []
