@@ -46,5 +46,9 @@ def test_reference_run_writes_metrics(tmp_path, python):
     assert saved["hp_kwh"] == m["hp_kwh"]
     run = json.loads((tmp_path / "run.json").read_text())
     assert run["seed"] == 1 and run["target"] == ("reference" if python else "native:dhw_reference")
+    # The record says what determined the result, and the folder passes the resume check.
+    from pyctrl.neighborhood.run import check_run, run_key
+    assert run["identity"]["seed"] == 1 and run["identity"]["weather"] == "synthetic"
+    assert run["key"] == run_key(run["identity"]) and check_run(tmp_path, run["key"])[0] == ""
     ts = load_timeseries(tmp_path)
     assert ts.time[0] == run["start_time"] and np.isfinite(ts.data).all()
