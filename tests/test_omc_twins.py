@@ -300,3 +300,17 @@ def test_bad_weather_file_stops_with_a_message_naming_it(twin, weather_file, tmp
         assert p.returncode != 0, f"the twin ran with the weather file {path}"
         lines = [ln for ln in (p.stdout + p.stderr).splitlines() if str(path) in ln]
         assert any(expect in ln for ln in lines), f"{path}: no message {expect!r} naming the file:\n{p.stdout[-2000:]}"
+
+
+def test_controller_can_be_replaced_by_the_modelica_hysteresis(omc, tmp_path):
+    """The interface the coupling benchmark relies on: redeclaring ``con`` as
+    PyCtrl.Blocks.SampledHysteresis gives a complete model (omc's checkModel: no compile)."""
+    lines = [f'loadModel(Modelica, {{"4.1.0"}}); getErrorString();',
+             f'loadFile("{PACKAGE / "package.mo"}"); getErrorString();']
+    for cls, _, _ in TWINS:
+        lines.append(f'loadString("model N{cls} extends PyCtrl.Examples.{cls}(redeclare PyCtrl.Blocks.SampledHysteresis '
+                     f'con(nu=3, ny=3, samplePeriod=samplePeriod, low=20, high=21)); end N{cls};"); getErrorString();')
+        lines.append(f"checkModel(N{cls}); getErrorString();")
+    out = _omc.run_script(omc, "\n".join(lines) + "\n", tmp_path, name="redeclare.mos")
+    for cls, _, _ in TWINS:
+        assert f"Check of N{cls} completed successfully" in out, out[-3000:]
