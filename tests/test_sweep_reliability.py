@@ -102,12 +102,15 @@ def test_a_segfaulting_controller_fails_its_run_with_the_signal_target_and_place
     err = json.loads((Path(rows["Segfault"]["dir"]) / "error.json").read_text())
     assert err["signal"] == "SIGSEGV" and err["target"] == f"{FAULTS}:Segfault"
     assert "sweep_faults.py" in err["where"] and "in fault" in err["where"]
+    start = json.loads((Path(rows["Reference"]["dir"]) / "run.json").read_text())["start_time"]
+    assert err["when"] == f"during the exchange at t={start + 7200:.17g} s"  # at_hour=2
 
 
 def test_an_out_of_memory_style_kill_fails_only_its_run(crashed):
     out, rows = crashed
     err = json.loads((Path(rows["KillSelf"]["dir"]) / "error.json").read_text())
     assert err["signal"] == "SIGKILL" and "out-of-memory" in err["error"]
+    assert err["when"].startswith("during the exchange at t=")
 
 
 def test_os_exit_0_in_a_controller_is_a_failed_run_not_a_result(crashed):
@@ -129,9 +132,9 @@ def test_crashed_runs_are_retried_and_the_finished_one_reused(crashed):
 def test_a_hung_controller_is_ended_by_the_run_timeout(tmp_path, scenario_seed0):
     out = primed(tmp_path, scenario_seed0)
     rows = sweep.execute([fault("Hang", at_hour=0)], [DAY], out, workers=1, progress=False, run_timeout=3)
-    assert rows[0]["status"].endswith("timed out: still running after 3 s (--run-timeout), killed")
+    assert "timed out: killed after 3 s (--run-timeout) during the exchange at t=" in rows[0]["status"]
     err = json.loads((Path(rows[0]["dir"]) / "error.json").read_text())
-    assert err["timeout_s"] == 3
+    assert err["timeout_s"] == 3 and err["when"].startswith("during the exchange at t=")
 
 
 def test_a_worker_killed_from_outside_fails_its_run_and_the_run_alongside_finishes(tmp_path, scenario_seed0):

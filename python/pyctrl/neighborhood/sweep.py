@@ -14,8 +14,9 @@ the weather or a setting never reuses a result that it does not describe.
 
 Isolation: every run is a process of its own (``python -c`` running :func:`_worker_main`,
 in its own session), so that a segfault, ``os._exit``, an out-of-memory kill or a kill of
-one worker marks only that run failed, in its error.json (exit code or signal, target, and
-the Python stack that faulthandler printed), while the others go on.  A run longer than
+one worker marks only that run failed, in its error.json (exit code or signal, target, the
+simulation time and phase from libpyctrl_sim's progress record, and the Python stack that
+faulthandler printed), while the others go on.  A run longer than
 ``run_timeout`` is killed and marked so.  Workers die with the sweep (PR_SET_PDEATHSIG on
 Linux, and a thread that watches the parent pid).  ``OUT/.sweep.lock``, an flock that the
 kernel releases however the sweep ends, refuses a second sweep on the same folder.
@@ -420,6 +421,55 @@ def _die_with_parent(parent_pid, pdeathsig):
     threading.Thread(target=watch, name="pyctrl.sweep.parent-watch", daemon=True).start()
 
 
+# pyctrl_sim_progress (csrc/include/pyctrl_sim.h): int phase, int rows, double time,
+# double last_row_time; and its PYCTRL_SIM_PHASE_* texts.
+_PROGRESS_FORMAT = "=iidd"
+_PROGRESS_FILE = "progress.bin"
+_PHASES = {1: "while setting up the model", 2: "while creating the controller", 3: "while integrating to",
+           4: "during the exchange at", 5: "while writing the results and closing the controller",
+           6: "after the simulation had finished"}
+
+
+def _share_progress(path):
+    """Have libpyctrl_sim keep its progress record (phase, simulation time) in a file-backed
+    shared page: what the worker was doing when it died stays readable by the sweep.
+    Returns what must stay alive, or None where it cannot be done."""
+    import ctypes
+    import mmap
+
+    from .. import _paths
+
+    try:
+        with open(path, "wb") as f:
+            f.write(b"\0" * mmap.PAGESIZE)
+        f = open(path, "r+b")
+        page = mmap.mmap(f.fileno(), mmap.PAGESIZE)  # MAP_SHARED: stores reach the file's pages
+        # The same file as simulate's cffi handle, so dlopen returns that one library.
+        lib = ctypes.CDLL(str(_paths.libpyctrl_sim_path()))
+        set_progress = lib.pyctrl_sim_set_progress
+    except (OSError, AttributeError, ValueError):
+        return None
+    set_progress.argtypes, set_progress.restype = [ctypes.c_void_p], None
+    buf = (ctypes.c_char * mmap.PAGESIZE).from_buffer(page)
+    set_progress(ctypes.addressof(buf))
+    return f, page, buf
+
+
+def _progress_text(path):
+    """"during the exchange at t=3600 s", from a dead worker's progress page, or ""."""
+    import struct
+
+    try:
+        data = Path(path).read_bytes()[:struct.calcsize(_PROGRESS_FORMAT)]
+        phase, _, t, _ = struct.unpack(_PROGRESS_FORMAT, data)
+    except (OSError, struct.error):
+        return ""
+    what = _PHASES.get(phase)
+    if what is None:
+        return ""
+    return f"{what} t={t:.17g} s" if phase in (3, 4) else f"{what} (t={t:.17g} s)"
+
+
 def _worker_main():
     """Entry of a worker process: argv[1] is the run's spec as JSON."""
     import faulthandler
@@ -432,6 +482,7 @@ def _worker_main():
     # sweep puts it into error.json as the place where the run died.
     crash = open(d / "crash.log", "w")
     faulthandler.enable(crash, all_threads=True)
+    shared = _share_progress(d / _PROGRESS_FILE)  # noqa: F841 - kept alive for the whole run
     try:
         row = run_one(Case(**spec["case"]), spec["period"], spec["out"], spec["seed"], spec["scenario"],
                       spec["weather"], spec["key"])
@@ -439,8 +490,9 @@ def _worker_main():
         os._exit(128 + signal.SIGINT)
     faulthandler.disable()
     crash.close()
-    with contextlib.suppress(OSError):
-        os.unlink(d / "crash.log")
+    for name in ("crash.log", _PROGRESS_FILE):
+        with contextlib.suppress(OSError):
+            os.unlink(d / name)
     sys.stdout.flush()
     sys.exit(0 if row["status"] == "ok" else _EXIT_RUN_FAILED)
 
@@ -533,26 +585,29 @@ class _Worker:
                 return row
         wall = time.monotonic() - self.t0
         if self.timed_out:
-            text = f"timed out: still running after {self.timeout:g} s (--run-timeout), killed"
+            head, hint = f"timed out: killed after {self.timeout:g} s (--run-timeout)", ""
             extra = {"timeout_s": self.timeout}
         elif rc < 0:
-            text = f"worker killed by {_signal_name(-rc)}: {_SIGNAL_HINT.get(-rc, 'a fatal signal')}"
+            head, hint = f"worker killed by {_signal_name(-rc)}", _SIGNAL_HINT.get(-rc, "a fatal signal")
             extra = {"signal": _signal_name(-rc)}
         elif rc == 0:
-            text = f"worker exited with code 0 before finishing ({why}): did the controller call os._exit?"
+            head, hint = "worker exited with code 0 before finishing", f"{why}; did the controller call os._exit?"
             extra = {"exit_code": rc}
         else:
-            text = f"worker exited with code {rc} before finishing: did the controller call os._exit or exit?"
+            head, hint = f"worker exited with code {rc} before finishing", "did the controller call os._exit or exit?"
             extra = {"exit_code": rc}
         stack = ""
         with contextlib.suppress(OSError):
             stack = (d / "crash.log").read_text(errors="replace").strip()
         where = _crash_where(stack)
-        text = f"{case.target}: {text}" + (f" at {where}" if where else "")
+        when = _progress_text(d / _PROGRESS_FILE)
+        # "T: worker killed by SIGSEGV during the exchange at t=3600 s (File "x.py", line 5 in f): hint"
+        text = (f"{case.target}: {head}" + (f" {when}" if when else "") + (f" ({where})" if where else "")
+                + (f": {hint}" if hint else ""))
         _atomic.write_json(d / "error.json", {
             "error": text, **extra, "target": case.target, "case": asdict(case), "period": spec["period"],
             "seed": spec["seed"], "key": spec["key"], "dir": str(d), "pid": self.proc.pid,
-            "wall_s": wall, "where": where or None, "stack": stack or None})
+            "wall_s": wall, "when": when or None, "where": where or None, "stack": stack or None})
         self._drop_crash_log(d)
         row["status"] = text
         return row
@@ -572,8 +627,9 @@ class _Worker:
 
     @staticmethod
     def _drop_crash_log(d):
-        with contextlib.suppress(OSError):
-            os.unlink(d / "crash.log")
+        for name in ("crash.log", _PROGRESS_FILE):
+            with contextlib.suppress(OSError):
+                os.unlink(d / name)
 
 
 def run_isolated(spec, timeout=DEFAULT_RUN_TIMEOUT_S, pdeathsig=False):
