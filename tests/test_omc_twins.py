@@ -38,6 +38,9 @@ import pytest
 
 from pyctrl import _omc
 
+# Compiled in OpenModelica: part of tools/test.sh's OpenModelica stage.
+pytestmark = pytest.mark.openmodelica
+
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "modelica" / "PyCtrl"
 UCCLE = Path(os.environ.get("PYCTRL_SHARED", ROOT.parent / "shared")) / "data" / "weather" / \
