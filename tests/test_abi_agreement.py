@@ -64,3 +64,31 @@ def test_core_abi_is_the_issue_text():
         "int pyctrl_exchange(pyctrl_controller *c, double time, const double *u, int nu, double *y, int ny)")
     assert HEADER_PROTOS["pyctrl_last_error"] == _norm("const char *pyctrl_last_error(void)")
     assert HEADER_PROTOS["pyctrl_free"] == _norm("void pyctrl_free(pyctrl_controller *c)")
+
+
+def test_state_abi():
+    """The checkpoint calls (csrc/lib/state.c): new functions beside the four, never changes to them."""
+    assert HEADER_PROTOS["pyctrl_get_state"] == _norm(
+        "int pyctrl_get_state(pyctrl_controller *c, void **state, size_t *size)")
+    assert HEADER_PROTOS["pyctrl_set_state"] == _norm(
+        "int pyctrl_set_state(pyctrl_controller *c, const void *state, size_t size)")
+    assert HEADER_PROTOS["pyctrl_state_free"] == _norm("void pyctrl_state_free(void *state)")
+
+
+def _fmu_pointer_types():
+    """The controller FMU binary calls libpyctrl through dlsym'ed pointers typed in ctrl_core.h."""
+    text = (ROOT / "csrc" / "fmi" / "ctrl_core.h").read_text()
+    text = re.sub(r"/\*.*?\*/", "", text, flags=re.S)
+    out = {}
+    for m in re.finditer(r"typedef\s+([^;]*?\b(pyctrl_\w+)_fn\s*\([^;]*\))\s*;", text):
+        out[m.group(2)] = _norm(m.group(1).replace(m.group(2) + "_fn", m.group(2)))
+    return out
+
+
+def test_controller_fmu_pointer_types_match_header():
+    types = _fmu_pointer_types()
+    assert set(types) >= {"pyctrl_new", "pyctrl_exchange", "pyctrl_last_error", "pyctrl_free",
+                          "pyctrl_get_state", "pyctrl_set_state", "pyctrl_state_free"}
+    for name, proto in types.items():
+        assert proto == HEADER_PROTOS.get(name), f"ctrl_core.h types {name} as {proto!r}, pyctrl.h has " \
+                                                 f"{HEADER_PROTOS.get(name)!r}"

@@ -1,4 +1,6 @@
-# FMI 2.0 Co-Simulation export (python/pyctrl/fmu, `pyctrl fmu export`).
+# FMI Co-Simulation export (python/pyctrl/fmu): plants (`pyctrl fmu export`,
+# FMI 2.0) and Python controllers (`pyctrl fmu export-controller`, FMI 2.0
+# and 3.0, ctrl_*.c).
 # Included from csrc/sim/CMakeLists.txt, after the model object library and
 # the SUNDIALS search.  FMUs are compiled at export time from installed
 # sources, so this file only (1) records what CMake found for SUNDIALS and
@@ -35,7 +37,9 @@ install(FILES "${PYCTRL_FMU_BUILD_JSON}" DESTINATION ${PYCTRL_INSTALL_LIBDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/csrc/include/pyctrl_model.h DESTINATION ${PYCTRL_INSTALL_CSRC}/include)
 install(FILES ${PROJECT_SOURCE_DIR}/csrc/sim/integrator.c ${PROJECT_SOURCE_DIR}/csrc/sim/integrator.h
         DESTINATION ${PYCTRL_INSTALL_CSRC}/sim)
-install(FILES fmi2_cs.c fmu_rules.h model_description.c DESTINATION ${PYCTRL_INSTALL_CSRC}/fmi)
+install(FILES fmi2_cs.c fmu_rules.h model_description.c ctrl_core.c ctrl_core.h ctrl_fmi2.c ctrl_fmi3.c
+        DESTINATION ${PYCTRL_INSTALL_CSRC}/fmi)
+install(FILES ${PROJECT_SOURCE_DIR}/csrc/include/pyctrl.h DESTINATION ${PYCTRL_INSTALL_CSRC}/include)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/csrc/models/ DESTINATION ${PYCTRL_INSTALL_CSRC}/models
         FILES_MATCHING PATTERN "*.c" PATTERN "*.h" PATTERN "CMakeLists.txt")
 
@@ -61,6 +65,24 @@ if(PYCTRL_TESTS)
       ${PYCTRL_CVODE_INCLUDE_DIR} ${PYCTRL_FMI_INCLUDE_DIR})
     target_link_libraries(pyctrl_fmu_room PRIVATE ${PYCTRL_SUNDIALS_LIBRARIES} m)
     target_link_options(pyctrl_fmu_room PRIVATE -Wl,--no-undefined)
+
+    # The controller FMU glue (pyctrl fmu export-controller), both FMI
+    # versions, with a config of the kind the export writes.
+    file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/ctrl/ctrl_config.h"
+      "/* CMake test build of the controller FMU binaries (not an exported FMU). */\n"
+      "#define CTRL_GUID \"{cmake-test-build}\"\n#define CTRL_NU 2\n#define CTRL_NY 1\n"
+      "#define CTRL_TARGET \"hysteresis\"\n#define CTRL_SETTINGS \"\"\n#define CTRL_SAMPLE_PERIOD 0.0\n"
+      "#define CTRL_LIBPYCTRL \"\"\n#define CTRL_CARRIES_MODULE 0\n#define CTRL_CAN_STATE 1\n")
+    foreach(v 2 3)
+      if(EXISTS "${PYCTRL_FMI_INCLUDE_DIR}/fmi${v}Functions.h")
+        add_library(pyctrl_fmu_ctrl${v} MODULE ctrl_core.c ctrl_fmi${v}.c)
+        set_target_properties(pyctrl_fmu_ctrl${v} PROPERTIES PREFIX "" OUTPUT_NAME ctrl_fmi${v})
+        target_include_directories(pyctrl_fmu_ctrl${v} PRIVATE
+          ${CMAKE_CURRENT_BINARY_DIR}/ctrl ${PROJECT_SOURCE_DIR}/csrc/include ${PYCTRL_FMI_INCLUDE_DIR})
+        target_link_libraries(pyctrl_fmu_ctrl${v} PRIVATE Threads::Threads ${CMAKE_DL_LIBS} m)
+        target_link_options(pyctrl_fmu_ctrl${v} PRIVATE -Wl,--no-undefined)
+      endif()
+    endforeach()
   else()
     message(STATUS "pyctrl: fmpy not importable by ${Python_EXECUTABLE}: the FMU glue is not test-compiled")
   endif()

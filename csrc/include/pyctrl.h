@@ -14,6 +14,8 @@
 #ifndef PYCTRL_H
 #define PYCTRL_H
 
+#include <stddef.h> /* size_t, for the state calls */
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -102,6 +104,39 @@ PYCTRL_API void pyctrl_interrupt(void);
 
 /** Drop an interrupt that no Python code has seen yet (main thread; takes the GIL). */
 PYCTRL_API void pyctrl_interrupt_discard(void);
+
+/*
+ * Checkpoint and rollback (csrc/lib/state.c).  For hosts that must step
+ * back in time (an FMI master's fmi2GetFMUstate/fmi2SetFMUstate).  The
+ * state is the controller object's __getstate__() pickled; restoring calls
+ * its __setstate__() (or refills its __dict__), in place, on a controller
+ * created with the same target and settings.  A function target, or a
+ * class with pyctrl_checkpoint = False, has no state to save: both calls
+ * fail with a message saying so.
+ */
+
+/**
+ * Save the controller's state.
+ *
+ * @param c     handle from pyctrl_new()
+ * @param state <- a buffer of *size bytes, malloc'ed by libpyctrl; release it
+ *              with pyctrl_state_free()
+ * @param size  <- its length in bytes
+ * @return 0 on success, non-zero on failure (see pyctrl_last_error());
+ *         *state is then NULL.
+ */
+PYCTRL_API int pyctrl_get_state(pyctrl_controller *c, void **state, size_t *size);
+
+/**
+ * Put the controller back in a state pyctrl_get_state() saved (from this
+ * handle, or another one of the same target and settings, in any process).
+ *
+ * @return 0 on success, non-zero on failure (see pyctrl_last_error()).
+ */
+PYCTRL_API int pyctrl_set_state(pyctrl_controller *c, const void *state, size_t size);
+
+/** Release a buffer from pyctrl_get_state(); NULL is accepted. */
+PYCTRL_API void pyctrl_state_free(void *state);
 
 #ifdef __cplusplus
 }

@@ -1,5 +1,5 @@
 # libpyctrl: the embedded-CPython controller library (ABI in csrc/include/pyctrl.h).
-add_library(pyctrl SHARED pyctrl.c error.c handles.c interrupt.c)
+add_library(pyctrl SHARED pyctrl.c error.c handles.c interrupt.c state.c)
 target_include_directories(pyctrl PUBLIC ${PROJECT_SOURCE_DIR}/csrc/include)
 target_compile_definitions(pyctrl PRIVATE PYCTRL_BUILDING
   PYCTRL_DEFAULT_PYTHON="${Python_EXECUTABLE}"

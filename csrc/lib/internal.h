@@ -22,4 +22,11 @@ int pyctrl_handles_contains(const void *h);
 int pyctrl_handles_remove(const void *h);  /* 1 if it was live */
 int pyctrl_handles_count(void);
 
+/* pyctrl.c, for state.c: the handle's mutex (pthread_mutex_t *), the
+ * callable exchange is (PyObject *, borrowed) and the target text. */
+struct pyctrl_controller;
+void *pyctrl_handle_lock(struct pyctrl_controller *c);
+void *pyctrl_handle_exchange(struct pyctrl_controller *c);
+const char *pyctrl_handle_target(const struct pyctrl_controller *c);
+
 #endif

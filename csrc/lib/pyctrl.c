@@ -592,6 +592,13 @@ PYCTRL_API void pyctrl_free(pyctrl_controller *c)
     destroy(c);
 }
 
+/* For state.c (internal.h): the handle's lock and the callable exchange
+ * is, so that saving and restoring a controller's state is serialised
+ * with its exchanges. */
+void *pyctrl_handle_lock(pyctrl_controller *c) { return &c->lock; }
+void *pyctrl_handle_exchange(pyctrl_controller *c) { return c->exchange; }
+const char *pyctrl_handle_target(const pyctrl_controller *c) { return c->target; }
+
 /* Not in the public header: for tests and `pyctrl info`. */
 PYCTRL_API int pyctrl_debug_interpreter_starts(void) { return python_starts; }
 PYCTRL_API int pyctrl_debug_live_handles(void) { return pyctrl_handles_count(); }

@@ -12,7 +12,11 @@ fmi2DoStep(t, h) restarts CVODE if an input changed since the last step,
 then integrates to t + h without stepping past it, so stepping the FMU from
 Python against a controller reproduces ``pyctrl-sim --controller ...``.
 
-Variables: value reference = the row of the model's variable table (string
+:func:`export_controller` (``pyctrl fmu export-controller``) is the other
+direction: a Python controller as an FMI 2.0 or 3.0 Co-Simulation FMU over
+libpyctrl (see :mod:`pyctrl.fmu._controller`).
+
+Variables of a plant FMU: value reference = the row of the model's variable table (string
 parameters follow the table); states that are also outputs appear once, as
 outputs; parameters are tunable unless the model has a setup() or the name
 ends in ``_start`` (those only act at initialisation).
@@ -23,8 +27,9 @@ import zipfile
 from pathlib import Path
 
 from ._build import FMUExportError, build, check_output, platform_folder
+from ._controller import ControllerFMU, export_controller
 
-__all__ = ["export_fmu", "FMUExportError"]
+__all__ = ["export_fmu", "export_controller", "ControllerFMU", "FMUExportError"]
 
 
 def export_fmu(model, path, *, start_time=0.0, stop_time=604800.0, step_size=900.0, tolerance=1e-6,
