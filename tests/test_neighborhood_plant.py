@@ -173,25 +173,21 @@ def test_heat_pump_electricity_is_its_heat_over_its_cop(winter_day):
 
 # ---------------------------------------------------------------- heat pump
 
-def reference_cop(t_cond, t_out, lift_min=15.0, cop_max=6.0):
-    """The performance map from the reference's figures, written independently of heatpump.c."""
-    k = 273.15
-    lines = {35.0: [(2.0, 3.17), (7.0, 3.82)], 50.0: [(-10.0, 1.77), (2.0, 2.18), (7.0, 2.59), (18.0, 3.28)]}
-
-    def eta(tw):
-        pts = lines[tw]
-        xs = [x for x, _ in pts]
-        es = [c * (tw - x) / (tw + k) for x, c in pts]
-        return np.interp(t_out, xs, es)               # np.interp holds the end values
-
-    w = np.clip((t_cond - 35.0) / 15.0, 0.0, 1.0)
-    e = eta(35.0) + w * (eta(50.0) - eta(35.0))
-    return np.minimum(e * (t_cond + k) / np.maximum(t_cond - t_out, lift_min), cop_max)
+def map_cop(t_cond, t_out):
+    """The C map (heatpump.c) at these points, through tests/c/nbh_hp_probe; its own checks
+    against the reference's figures are in tests/test_heatpump_map.py."""
+    exe = _paths.sim_executable().parents[2] / "tests" / "c" / "nbh_hp_probe"
+    if not exe.is_file():
+        pytest.skip(f"{exe} is not built (cmake --build build)")
+    lines = "".join(f"cop {float(a)!r} {float(b)!r}\n" for a, b in zip(t_cond, t_out))
+    out = subprocess.run([str(exe)], input=lines, capture_output=True, text=True, check=True)
+    return np.array([float(x) for x in out.stdout.split()])
 
 
-def test_the_map_reproduces_the_reference_figures():
-    for tw, to, cop in [(35, 2, 3.17), (35, 7, 3.82), (50, -10, 1.77), (50, 2, 2.18), (50, 7, 2.59), (50, 18, 3.28)]:
-        assert reference_cop(tw, to) == pytest.approx(cop, abs=1e-12)
+def describe_parameters():
+    out = subprocess.run([str(_paths.sim_executable()), "neighborhood", "--describe"], capture_output=True,
+                         text=True, check=True)
+    return {v["name"]: v["start"] for v in json.loads(out.stdout)["variables"] if v["causality"] == "parameter"}
 
 
 def test_heat_pump_power_and_cop_stay_on_the_map(winter_day):
@@ -201,16 +197,35 @@ def test_heat_pump_power_and_cop_stay_on_the_map(winter_day):
     for k in range(1, N + 1):
         q, cop, p, tc, cmd = (r[f"{n}[{k}]"] for n in ("Q_hp", "COP", "P_hp", "T_cond", "dhw_cmd"))
         on = q > 0
-        np.testing.assert_allclose(cop[on], reference_cop(tc[on], t_out[on]), rtol=1e-12)
+        np.testing.assert_allclose(cop[on], map_cop(tc[on], t_out[on]), rtol=1e-12)
         np.testing.assert_allclose(p[on], q[on] / cop[on], rtol=1e-12)
         assert np.all(p[~on] == 0) and np.all(q <= 2600.0)
-        assert np.all((cop[on] >= 1.5) & (cop[on] <= 6.0))
+        assert np.all((cop[on] >= 1.0) & (cop[on] <= 5.0))
         tank = on & (cmd == 1)
         charging += list(p[tank])
-        assert np.all((p[tank] > 500.0) & (p[tank] < 1700.0))
-    # about 1.2 kW electric while charging the tank (2.6 kW of heat into 40-65 degC
-    # water on a 0-8 degC day)
-    assert len(charging) > 100 and 900.0 < np.mean(charging) < 1500.0
+        assert np.all((p[tank] > 500.0) & (p[tank] < 2000.0))   # 2.6 kW of heat at COP 1.3-5
+    # 1.2 kW electric at 50 degC water (the reference's P_nom); the coil needs the
+    # condenser 6 K above its warmest layer, i.e. 55-65 degC while the top is held at
+    # 53-55 degC, so on a 0-8 degC day the mean is higher: 1.4-1.7 kW.
+    assert len(charging) > 100 and 1200.0 < np.mean(charging) < 1800.0
+
+
+def test_condenser_water_is_warmer_than_the_layers_it_heats(winter_day):
+    """T_cond (fixed at each 60 s instant from the state then) against the tank the plant
+    reports at that instant: the warmest coil layer plus the coil's approach, at least T_cond_min."""
+    _, _, r = winter_day
+    par = describe_parameters()
+    first = int(par["hx_first"])
+    approach = par["Q_nom"] / (par["m_hp"] * CP) + par["Q_nom"] / par["UA_hx"]
+    seen = 0
+    for k in range(1, N + 1):
+        tc, cmd, q = r[f"T_cond[{k}]"], r[f"dhw_cmd[{k}]"], r[f"Q_hp[{k}]"]
+        coil = np.max([r[f"tank[{k}].T[{i}]"] for i in range(first, 11)], axis=0)
+        rows = np.flatnonzero((cmd == 1) & (q > 0))
+        np.testing.assert_allclose(tc[rows], np.maximum(coil[rows] + approach, par["T_cond_min"]), atol=1e-9)
+        seen += len(rows)
+        assert np.all(tc[rows] >= 35.0) and np.all(tc[rows] > coil[rows])
+    assert seen > 100
 
 
 def test_reference_control_is_a_hysteresis_on_the_top_sensor(winter_day):
@@ -317,7 +332,11 @@ def test_same_inputs_give_the_same_result(tmp_path):
 
 def test_parameters_are_checked_once_at_setup(tmp_path):
     d, start, stop, _ = write_scenario(tmp_path / "s", 1)
-    with pytest.raises(SimulationError, match="hx_first must be a layer number 1..10, got 0"):
+    with pytest.raises(SimulationError, match="hx_first=0 is outside its range"):
         run(d, start, stop, hx_first=0)
-    with pytest.raises(SimulationError, match="C_slab must be > 0"):
+    with pytest.raises(SimulationError, match="hx_first must be a layer number 1..10, got 2.5"):
+        run(d, start, stop, hx_first=2.5)
+    with pytest.raises(SimulationError, match=r"T_cond_max \(40\) must be above T_cond_min \(45\)"):
+        run(d, start, stop, T_cond_min=45, T_cond_max=40)
+    with pytest.raises(SimulationError, match=r"C_slab=0 is outside its range \(0, inf\) J/K"):
         run(d, start, stop, C_slab=0)

@@ -72,7 +72,7 @@
     DOUT(k, O_DHW_CMD, "dhw_cmd", "1", "DHW command in force (1: heat pump charges the tank)")                \
     DOUT(k, O_COP, "COP", "1", "Heat pump COP at its operating point (0 while idle)")                         \
     DOUT(k, O_Q_HP, "Q_hp", "W", "Heat pump heat output (to the tank or the floor heating)")                  \
-    DOUT(k, O_T_COND, "T_cond", "degC", "Heat pump condenser temperature of the mode in force")               \
+    DOUT(k, O_T_COND, "T_cond", "degC", "Water leaving the heat pump's condenser in the mode in force")               \
     {"dhw_cmd[" #k "]", PYCTRL_INPUT, (k) - 1, "1", 0.0,                                                       \
      "DHW command: >= 0.5 the heat pump charges the tank, else it serves the floor heating"},
 
@@ -104,13 +104,13 @@ static const pyctrl_model_var nbh_vars[] = {
     PAR(P_T_TANK_START, "T_tank_start", "degC", 55.0, "Initial temperature of every tank layer")
     /* heat pump */
     PAR(P_Q_NOM, "Q_nom", "W", 2600.0, "Nominal heat output of the heat pump")
-    PAR(P_DT_HX, "dT_hx", "K", 5.0, "Condenser above the mean heat-exchanger layer while charging the tank")
-    PAR(P_DT_FH, "dT_fh", "K", 5.0, "Condenser above the slab while serving the floor heating")
-    PAR(P_T_COND_MAX, "T_cond_max", "degC", 75.0, "Highest condenser temperature: no tank charging above it")
+    PAR(P_M_HP, "m_hp", "kg/s", 0.125, "Water flow through the condenser (Q_nom over c_p x 5 K, the EN 14511 rating rise)")
+    PAR(P_UA_HX, "UA_hx", "W/K", 2400.0, "Tank coil, water to tank (IDEAS StorageTank_OneIntHX: 4.1 m2, 1/(1/867 + 1/3300 + 1/4000) W/m2K)")
+    PAR(P_UA_FH, "UA_fh", "W/K", 1600.0, "Floor-heating pipes, water to slab (100 m2 over 0.061 m2K/W: pipe wall, pipe plane, water film)")
+    PAR(P_T_COND_MIN, "T_cond_min", "degC", 35.0, "Lowest condenser leaving-water temperature (the map's lowest water line)")
+    PAR(P_T_COND_MAX, "T_cond_max", "degC", 75.0, "Highest condenser leaving-water temperature: no tank charging above it")
     PAR(P_MOD_MIN, "mod_min", "1", 0.2, "Floor-heating demand below which a running heat pump stops")
     PAR(P_MOD_RESTART, "mod_restart", "1", 0.35, "Floor-heating demand at which a stopped heat pump restarts")
-    PAR(P_DT_LIFT_MIN, "dT_lift_min", "K", 15.0, "Smallest temperature lift used in the COP map")
-    PAR(P_COP_MAX, "COP_max", "1", 6.0, "Upper bound of the COP map")
     /* PV and grid */
     PAR(P_V_SOURCE, "V_source", "V", 230.0, "Feeder source voltage (node 1)")
     PAR(P_V_TRIP, "V_trip", "V", 253.0, "Inverter overvoltage trip threshold")
@@ -238,7 +238,7 @@ static const char *param_name(int index)
 static int check_params(const double *p, char *err, int err_cap)
 {
     static const int positive[] = {P_C_AIR, P_C_MASS, P_C_SLAB, P_G_AM, P_G_AS, P_V_TANK, P_H_TANK, P_K_WATER,
-                                   P_Q_NOM, P_FH_BAND, P_V_SOURCE, P_DT_LIFT_MIN, P_COP_MAX};
+                                   P_Q_NOM, P_FH_BAND, P_V_SOURCE, P_M_HP, P_UA_HX, P_UA_FH};
     size_t i;
     for (i = 0; i < sizeof positive / sizeof positive[0]; i++) {
         if (!(p[positive[i]] > 0.0)) {
@@ -250,6 +250,11 @@ static int check_params(const double *p, char *err, int err_cap)
     if (p[P_HX_FIRST] != floor(p[P_HX_FIRST]) || p[P_HX_FIRST] < 1.0 || p[P_HX_FIRST] > NBH_LAYERS) {
         snprintf(err, (size_t)err_cap, "parameter hx_first must be a layer number 1..%d, got %g", NBH_LAYERS,
                  p[P_HX_FIRST]);
+        return -1;
+    }
+    if (!(p[P_T_COND_MAX] > p[P_T_COND_MIN])) {
+        snprintf(err, (size_t)err_cap, "parameter T_cond_max (%g) must be above T_cond_min (%g)", p[P_T_COND_MAX],
+                 p[P_T_COND_MIN]);
         return -1;
     }
     if (!(p[P_T_MIX] > p[P_T_COLD])) {
@@ -567,9 +572,10 @@ static int nbh_update(void *data, const double *p, double t, const double *x, co
  * switch (>= 0.5 charges), so a value outside 0..1 acts as 0 or 1. */
 static const pyctrl_model_range nbh_ranges[] = {
     {"f_sol_air", 0.0, 1.0, 0}, {"f_int_air", 0.0, 1.0, 0}, {"FH_band", 0.0, 20.0, 1},
-    {"hx_first", 1.0, 10.0, 0}, {"dT_hx", 0.0, 50.0, 0}, {"dT_fh", 0.0, 50.0, 0},
-    {"mod_min", 0.0, 1.0, 0}, {"mod_restart", 0.0, 1.0, 0}, {"dT_lift_min", 0.0, 100.0, 1},
-    {"COP_max", 1.0, 20.0, 0}, {"V_source", 0.0, 1000.0, 1}, {"V_trip", 0.0, 1000.0, 1},
+    {"hx_first", 1.0, 10.0, 0}, {"m_hp", 0.0, 10.0, 1}, {"UA_hx", 0.0, 1.0e5, 1}, {"UA_fh", 0.0, 1.0e5, 1},
+    {"T_cond_min", 0.0, 100.0, 0}, {"T_cond_max", 0.0, 100.0, 0},
+    {"mod_min", 0.0, 1.0, 0}, {"mod_restart", 0.0, 1.0, 0},
+    {"V_source", 0.0, 1000.0, 1}, {"V_trip", 0.0, 1000.0, 1},
     {"t_off", 0.0, 86400.0, 0}, {"A_sol", 0.0, 1000.0, 0},
     {"dhw_cmd[*", 0.0, 1.0, 0},
 };

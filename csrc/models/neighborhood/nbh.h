@@ -27,7 +27,7 @@ enum {
     /* tank */
     P_V_TANK, P_H_TANK, P_UA_TANK, P_K_WATER, P_K_MIX, P_T_COLD, P_T_MIX, P_HX_FIRST, P_T_TANK_START,
     /* heat pump */
-    P_Q_NOM, P_DT_HX, P_DT_FH, P_T_COND_MAX, P_MOD_MIN, P_MOD_RESTART, P_DT_LIFT_MIN, P_COP_MAX,
+    P_Q_NOM, P_M_HP, P_UA_HX, P_UA_FH, P_T_COND_MIN, P_T_COND_MAX, P_MOD_MIN, P_MOD_RESTART,
     /* PV and grid */
     P_V_SOURCE, P_V_TRIP, P_T_OFF,
     NBH_NP
@@ -165,8 +165,9 @@ double nbh_tank_hot_fraction(const double *p, double t_top);
 /* Heat stored above cold water, J. */
 double nbh_tank_energy(const double *p, const double *xd);
 
-/* heatpump.c */
-double nbh_cop(const double *p, double t_cond, double t_out);
+/* heatpump.c: COP at full load for the condenser's leaving water t_cond and
+ * the outdoor air t_out (degC); the map is fixed by the reference's figures. */
+double nbh_cop(double t_cond, double t_out);
 void nbh_hp_operating_point(const double *p, const double *xd, double t_out, double fh_fraction, nbh_hp *hp);
 
 /* inverter.c: trip logic at an instant; returns the number of new trips. */
