@@ -200,6 +200,22 @@ void ctrl_core_reset(ctrl_core *core)
     memset(core->y, 0, sizeof core->y);
 }
 
+int ctrl_core_defaults(ctrl_core *core)
+{
+    char *target = dup_text(CTRL_TARGET), *settings = dup_text(CTRL_SETTINGS);
+    if (!target || !settings) {
+        free(target);
+        free(settings);
+        core->log(core->log_env, 1, "pyctrl FMU: out of memory");
+        return -1;
+    }
+    free(core->target);
+    free(core->settings);
+    core->target = target;
+    core->settings = settings;
+    return 0;
+}
+
 void ctrl_core_release(ctrl_core *core)
 {
     ctrl_core_reset(core);
@@ -470,7 +486,9 @@ int ctrl_state_read(ctrl_core *core, const unsigned char *buf, size_t size, ctrl
     memcpy(s->y, buf, sizeof s->y);
     buf += sizeof s->y;
     GET(buf, n);
-    if (nu != CTRL_NU || ny != CTRL_NY || n != size - head) {
+    /* Bytes after the state are allowed: some hosts (fmpy) pass the buffer
+     * of a C string, one NUL longer than what was serialised. */
+    if (nu != CTRL_NU || ny != CTRL_NY || n > size - head) {
         core->log(core->log_env, 1, "pyctrl FMU: the serialised state is damaged (its sizes do not add up)");
         free(s);
         return -1;

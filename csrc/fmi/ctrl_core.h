@@ -62,6 +62,8 @@ int ctrl_core_init(ctrl_core *core, const char *resources, ctrl_log_fn *log, voi
 void ctrl_core_release(ctrl_core *core);
 /* Back to the freshly instantiated state (the controller is freed). */
 void ctrl_core_reset(ctrl_core *core);
+/* The string parameters back to their start values (fmi2Reset, fmi3Reset). */
+int ctrl_core_defaults(ctrl_core *core);
 /* which = CTRL_VR_TARGET or CTRL_VR_SETTINGS; only before ctrl_core_start. */
 int ctrl_core_set_string(ctrl_core *core, unsigned vr, const char *value);
 const char *ctrl_core_get_string(const ctrl_core *core, unsigned vr);

@@ -41,11 +41,27 @@ typedef struct {
 static void log_to_host(void *env, int is_error, const char *message)
 {
     instance *inst = env;
+    char *escaped;
+    size_t i, j;
     if (!inst->logger || (!is_error && !inst->logging_on))
         return;
-    /* "%s": a traceback may hold a '%'. */
+    /* The message is the logger's format: a '%' (in a traceback, say)
+     * becomes "%%".  Not "%s" with the text as an argument: hosts that
+     * cannot read C varargs (fmpy's ctypes logger) would see only "%s". */
+    escaped = malloc(2 * strlen(message) + 1);
+    if (!escaped) {
+        inst->logger(inst->env, inst->name, fmi2Error, "logStatusError", "pyctrl FMU: out of memory logging");
+        return;
+    }
+    for (i = j = 0; message[i]; i++) {
+        if (message[i] == '%')
+            escaped[j++] = '%';
+        escaped[j++] = message[i];
+    }
+    escaped[j] = '\0';
     inst->logger(inst->env, inst->name, is_error ? fmi2Error : fmi2OK, is_error ? "logStatusError" : "logAll",
-                 "%s", message);
+                 escaped);
+    free(escaped);
 }
 
 /* NULL for a pointer that is not a live instance of this FMU: the host
@@ -105,7 +121,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
                  !inst->name                  ? "out of memory"
                  : type != fmi2CoSimulation   ? "this FMU is for Co-Simulation only"
                                               : "the GUID differs from this FMU's (" CTRL_GUID ")");
-        inst->logger(inst->env, name, fmi2Error, "logStatusError", "%s", msg);
+        inst->logger(inst->env, name, fmi2Error, "logStatusError", msg); /* no '%' in msg */
         free(inst->name);
         free(inst);
         return NULL;
@@ -187,6 +203,8 @@ fmi2Status fmi2Reset(fmi2Component c)
     if (!inst)
         return fmi2Error;
     ctrl_core_reset(&inst->core);
+    if (ctrl_core_defaults(&inst->core) != 0)
+        return fmi2Error;
     inst->mode = MODE_INSTANTIATED;
     inst->start_time = 0;
     return fmi2OK;

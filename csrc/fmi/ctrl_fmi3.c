@@ -178,6 +178,8 @@ fmi3Status fmi3Reset(fmi3Instance c)
     if (!inst)
         return fmi3Error;
     ctrl_core_reset(&inst->core);
+    if (ctrl_core_defaults(&inst->core) != 0)
+        return fmi3Error;
     inst->core.t_start = 0;
     inst->mode = MODE_INSTANTIATED;
     return fmi3OK;
