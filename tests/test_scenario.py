@@ -94,8 +94,13 @@ def test_files_follow_the_contract(winter):
 
 def test_pv_size_covers_yearly_use(winter):
     meta = json.loads((winter / "scenario.json").read_text())
-    use = np.array(meta["annual_household_kwh"]) + np.array(meta["annual_hp_kwh_estimate"])
+    # The yearly use is the household's plus the plant's heat pump (pyctrl.neighborhood.sizing,
+    # tests/test_sizing.py), recorded per dwelling with the ratio it gives.
+    use = np.array(meta["annual_household_kwh"]) + np.array(meta["annual_hp_kwh"])
+    assert np.allclose(use, meta["annual_use_kwh"])
     produced = np.array(meta["pv_kwp"]) * meta["pv_yield_kwh_per_kwp"]
+    assert np.allclose(produced / use, meta["pv_use_ratio"])
+    assert meta["pv_sizing"]["factor"] == 1.0 and len(meta["pv_sizing"]["cache_key"]) == 20
     # Whole 230 Wp panels: within half a panel's yield of the yearly use.
     assert np.all(np.abs(produced - use) <= 0.5 * pv.PANEL_KWP * meta["pv_yield_kwh_per_kwp"] + 1e-6)
     assert np.allclose(np.array(meta["pv_kwp"]) / pv.PANEL_KWP, np.rint(np.array(meta["pv_kwp"]) / pv.PANEL_KWP))

@@ -223,3 +223,91 @@ def test_read_picks_the_format_by_content_like_c_and_names_unreadable_files(tmp_
         weather.read(other)
     with pytest.raises(SettingsError, match=r"nope\.epw: cannot open"):
         weather.read(tmp_path / "nope.epw")
+
+
+# ------------------------------------------------------------------ radiation timing against the sun
+
+def _moved(w, hours):
+    """The table with its radiation rows moved ``hours`` later (a file whose clock slipped)."""
+    roll = lambda a: np.roll(a, hours)  # noqa: E731
+    return weather.Weather(w.time, w.T_dry, roll(w.ghi), roll(w.dni), roll(w.dhi), w.latitude, w.longitude,
+                           w.time_zone, wind=np.full(len(w.time), 3.0))
+
+
+def test_solar_noon_of_the_check_is_pvlibs():
+    pvlib = pytest.importorskip("pvlib")
+    import pandas as pd
+
+    # Uccle, 1 February and 3 November (the equation of time's extremes, about -14 and +16 min).
+    for doy in (32, 307):
+        day = pd.Timestamp("2019-01-01", tz="UTC") + pd.Timedelta(days=doy - 1)
+        noon = pvlib.solarposition.sun_rise_set_transit_spa(pd.DatetimeIndex([day]), 50.8, 4.36)["transit"].iloc[0]
+        utc_s = (noon - day).total_seconds()
+        assert weather.solar_noon(doy, 4.36, 1.0) - 3600.0 == pytest.approx(utc_s, abs=60)
+
+
+def test_the_timing_check_passes_an_on_time_year_and_catches_a_slipped_one(tmp_path):
+    pytest.importorskip("pvlib")
+    w = weather.synthetic(seed=3)  # clear sky evaluated at mid-hour: on time by construction
+    t = weather.radiation_timing(w)
+    assert t.clear_days >= 10 and abs(t.offset_s) < 300 and not t.off, t
+    ok = tmp_path / "ok.mos"
+    weather.write_mos(ok, w)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", weather.RadiationTimingWarning)
+        weather.read(ok)
+    late = _moved(w, 1)
+    t = weather.radiation_timing(late)
+    assert 50 * 60 < t.offset_s < 70 * 60 and t.off, t
+    path = tmp_path / "late.mos"
+    weather.write_mos(path, late)
+    with pytest.warns(weather.RadiationTimingWarning, match=r"late\.mos: the clear-day radiation centroid is 6\d min "
+                                                            r"after solar noon"):
+        weather.read(path)
+    # The neighbourhood tries the half-hour placements only: an hour's slip is used as read, said so.
+    from pyctrl.neighborhood._weather import load_weather
+
+    with pytest.warns(weather.RadiationTimingWarning, match="no half-hour placement fixes it"):
+        hw = load_weather(path)
+    assert hw.notes["radiation_shift_s"] == 0.0
+    # Half an hour early (the rows' means centred on their stamps) is recognised and placed at the stamps.
+    half = tmp_path / "half.mos"
+    weather.write_mos(half, weather.Weather(w.time, w.T_dry, w.at(w.time)["ghi"],
+                                            w.at(w.time)["dni"], w.at(w.time)["dhi"], w.latitude, w.longitude,
+                                            w.time_zone, wind=np.full(len(w.time), 3.0)))
+    with pytest.warns(weather.RadiationTimingWarning, match="placed 30 min later"):
+        hw = load_weather(half)
+    assert hw.notes["radiation_shift_s"] == 1800.0 and abs(hw.notes["radiation_centroid_s"]) < 300
+
+
+@needs_files
+@pytest.mark.parametrize("path", [EPW, MOS], ids=["epw", "mos"])
+def test_uccle_radiation_is_half_an_hour_early_and_on_time_at_its_stamps(path):
+    # Read as EPW/TMY3 define it (means over the hour ending at the stamp), the TMYx year's
+    # clear days peak about 30 min before solar noon: the check says so.
+    with pytest.warns(weather.RadiationTimingWarning, match=r"centroid is (2\d|3\d) min before solar noon"):
+        w = weather.read(path)
+    as_read = weather.radiation_timing(w)
+    assert as_read.off and -40 * 60 < as_read.offset_s < -20 * 60 and as_read.clear_days >= 30
+    # Each mean centred on its own stamp, the centroid is at solar noon within 10 min; the
+    # neighbourhood reads the file so (and records it in its scenarios).
+    assert abs(weather.radiation_timing(w.shifted(1800.0)).offset_s) <= 600
+    pytest.importorskip("pvlib")
+    from pyctrl.neighborhood._weather import load_weather
+
+    with pytest.warns(weather.RadiationTimingWarning, match="placed 30 min later"):
+        hw = load_weather(path)
+    assert hw.notes["radiation_shift_s"] == 1800.0
+    assert abs(hw.notes["radiation_centroid_s"]) <= 600
+    assert hw.notes["radiation_centroid_as_read_s"] == pytest.approx(as_read.offset_s)
+    # The shift moves the radiation only: the C reader (no shift) and pyctrl.weather (shift 0)
+    # still agree, the temperature is untouched and each hour's mean is the mean of the two
+    # rows around it.
+    s = w.shifted(1800.0)
+    t = np.arange(5 * 3600.0, 8000 * 3600.0, 3600.0)
+    np.testing.assert_array_equal(s.at(t)["T_dry"], w.at(t)["T_dry"])
+    k = np.searchsorted(w.time, t)  # the row stamped at t (the hour ending there)
+    assert np.array_equal(w.time[k], t)
+    np.testing.assert_allclose(s.at(t - 1800.0)["ghi"], 0.5 * (w.ghi[k] + w.ghi[k - 1]), atol=1e-9)

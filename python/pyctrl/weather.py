@@ -12,6 +12,20 @@ The conventions are those of ``csrc/models/weather.h`` (tests check that both ag
 - Linear interpolation between rows; the table repeats with period ``n*step`` (a year for
   EPW and TMY3 files).
 
+These are the documented conventions of both formats: EPW and TMY3 radiation is the energy
+"received during the 60-minute period ending at the timestamp" (TMY3 User's Manual, NREL/TP-581-43156;
+EnergyPlus Auxiliary Programs, "Weather Converter"), and Buildings' ``ReaderTMY3`` reads the
+radiation of a ``.mos`` table 30 minutes shifted for the same reason, with the ``.mos`` rows
+carrying the EPW time stamps (its converter duplicates hour 1 at t = 0 and drops hour 8760).
+
+Time check: a file's radiation can still be off its own clock (a converter's or a data set's
+slip).  :func:`radiation_timing` measures the median, over the file's clear days, of the time
+centroid of the global horizontal radiation minus solar noon at the file's location;
+:func:`read` warns (:class:`RadiationTimingWarning`) when it is more than 15 minutes.  A caller
+that knows better may place the radiation later by ``radiation_shift`` seconds
+(:meth:`Weather.shifted`); the readers never do that by themselves, and the C reader has no such
+shift (it reads every file by the convention above).
+
 Missing data: EPW writes a missing value as a marker made of nines (99.9 for a
 temperature, 9999 for radiation, 999 for wind speed).  Both readers, this one and the C one,
 refuse a file whose dry bulb or radiation holds such a marker, a NaN or any value out of its
@@ -30,7 +44,8 @@ import numpy as np
 
 from .errors import SettingsError
 
-__all__ = ["Weather", "read", "read_epw", "read_mos", "synthetic", "write_mos"]
+__all__ = ["Weather", "RadiationTiming", "RadiationTimingWarning", "radiation_timing", "read", "read_epw",
+           "read_mos", "solar_noon", "synthetic", "write_mos"]
 
 SECONDS_PER_DAY = 86400.0
 SECONDS_PER_YEAR = 365 * SECONDS_PER_DAY
@@ -44,6 +59,11 @@ _MOS_MAX_FIELDS = 32
 # EPW's missing-value markers (EnergyPlus Auxiliary Programs, "Weather Converter"): 99.9
 # (temperatures), 999 (wind speed, humidity), 9999 (radiation), 99999 and more nines elsewhere.
 _MARKERS = (99.9, 999.0, 999.9, 9999.0, 99999.0, 999999.0, 9999999.0, 99999999.0, 999999999.0)
+#: |clear-day radiation centroid - solar noon| above which read() warns, s.
+TIMING_LIMIT_S = 900.0
+#: A clear day: daily global horizontal over the extraterrestrial horizontal of at least this.
+CLEAR_DAY_KT = 0.6
+SOLAR_CONSTANT = 1361.0
 
 
 @dataclass(frozen=True)
@@ -66,6 +86,9 @@ class Weather:
     wind : numpy.ndarray or None
         Wind speed in m/s at ``time`` (EPW field 22, ``.mos`` column 17), None when the file
         has no such column (a ``.mos`` table of 11 columns) or for :func:`synthetic`.
+    radiation_shift : float
+        Seconds by which the radiation rows are placed later than the convention (0 as read;
+        1800 places each row's mean at its own time stamp).  See :meth:`shifted`.
     """
 
     time: np.ndarray
@@ -77,6 +100,14 @@ class Weather:
     longitude: float
     time_zone: float
     wind: np.ndarray | None = None
+    radiation_shift: float = 0.0
+
+    def shifted(self, seconds) -> "Weather":
+        """The same table with its radiation placed ``seconds`` later (e.g. 1800 for a file
+        whose hourly means are centred on their time stamps rather than ending there)."""
+        import dataclasses
+
+        return dataclasses.replace(self, radiation_shift=float(seconds))
 
     @property
     def step(self) -> float:
@@ -98,7 +129,7 @@ class Weather:
         """Weather at time(s) ``t`` (s): a dict of arrays ``T_dry``, ``ghi``, ``dni``, ``dhi``,
         and ``wind`` when the table has it (a value at ``time``, like the temperature)."""
         t = np.asarray(t, dtype=float)
-        t_rad = t + 0.5 * self.step
+        t_rad = t + 0.5 * self.step - self.radiation_shift
         out = {
             "T_dry": self._interp(self.T_dry, t),
             "ghi": self._interp(self.ghi, t_rad),
@@ -349,8 +380,12 @@ def read_mos(path) -> Weather:
                    wind=_wind_column(wind, lines, _MOS_WIND, path))
 
 
-def read(path) -> Weather:
+def read(path, check_timing=True) -> Weather:
     """Read ``path`` as EPW or TMY3 ``.mos``: by its extension, else by its first line, as C does.
+
+    With ``check_timing`` (the default), warn (:class:`RadiationTimingWarning`) when the
+    file's clear-day radiation centroid is more than 15 minutes from solar noon
+    (:func:`radiation_timing`).
 
     Raises
     ------
@@ -360,17 +395,107 @@ def read(path) -> Weather:
     path = os.fspath(path)
     suffix = Path(path).suffix.lower()
     if suffix == ".epw":
-        return read_epw(path)
-    if suffix == ".mos":
-        return read_mos(path)
-    with _open(path) as f:
-        head = f.read(16)
-    if head.startswith("LOCATION,"):
-        return read_epw(path)
-    if head.startswith("#1"):
-        return read_mos(path)
-    raise SettingsError(f"weather file {path}: neither EPW (.epw, starts with LOCATION) nor TMY3 .mos (starts "
-                        f"with #1)")
+        w = read_epw(path)
+    elif suffix == ".mos":
+        w = read_mos(path)
+    else:
+        with _open(path) as f:
+            head = f.read(16)
+        if head.startswith("LOCATION,"):
+            w = read_epw(path)
+        elif head.startswith("#1"):
+            w = read_mos(path)
+        else:
+            raise SettingsError(f"weather file {path}: neither EPW (.epw, starts with LOCATION) nor TMY3 .mos "
+                                f"(starts with #1)")
+    if check_timing:
+        timing = radiation_timing(w)
+        if timing.off:
+            import warnings
+
+            warnings.warn(f"weather file {path}: {timing.describe()}", RadiationTimingWarning, stacklevel=2)
+    return w
+
+
+class RadiationTimingWarning(UserWarning):
+    """A weather file whose radiation does not match the sun of its own location and clock."""
+
+
+@dataclass(frozen=True)
+class RadiationTiming:
+    """What :func:`radiation_timing` found.
+
+    ``offset_s``: median over the clear days of (radiation centroid - solar noon), s (negative:
+    the radiation comes early); NaN without clear days.  ``clear_days``: how many days it
+    used.  ``limit_s``: the tolerance, s.
+    """
+
+    offset_s: float
+    clear_days: int
+    limit_s: float = TIMING_LIMIT_S
+
+    @property
+    def off(self) -> bool:
+        return bool(np.isfinite(self.offset_s) and abs(self.offset_s) > self.limit_s)
+
+    def describe(self) -> str:
+        if not np.isfinite(self.offset_s):
+            return "no clear day to check the radiation's timing against the sun"
+        when = "before" if self.offset_s < 0 else "after"
+        return (f"the clear-day radiation centroid is {abs(self.offset_s) / 60:.0f} min {when} solar noon (median of "
+                f"{self.clear_days} clear days, limit {self.limit_s / 60:.0f} min): the radiation does not follow the "
+                f"file's time stamps as EPW/TMY3 define them (means over the hour ending at the stamp)")
+
+
+def _spencer(doy):
+    """Declination (rad) and equation of time (min) of day ``doy`` (1..365), Spencer (1971)."""
+    b = 2 * math.pi * (np.asarray(doy, float) - 1) / 365.0
+    decl = (0.006918 - 0.399912 * np.cos(b) + 0.070257 * np.sin(b) - 0.006758 * np.cos(2 * b)
+            + 0.000907 * np.sin(2 * b) - 0.002697 * np.cos(3 * b) + 0.00148 * np.sin(3 * b))
+    eot = 229.18 * (0.000075 + 0.001868 * np.cos(b) - 0.032077 * np.sin(b) - 0.014615 * np.cos(2 * b)
+                    - 0.040849 * np.sin(2 * b))
+    return decl, eot
+
+
+def solar_noon(doy, longitude, time_zone):
+    """Solar noon of day ``doy`` (1..365) in s after that day's 00:00 local standard time."""
+    _, eot = _spencer(doy)
+    return (12.0 - (longitude - 15.0 * time_zone) / 15.0 - eot / 60.0) * 3600.0
+
+
+def radiation_timing(w: Weather, limit_s: float = TIMING_LIMIT_S) -> RadiationTiming:
+    """Median over the clear days of (time centroid of the global horizontal radiation - solar noon).
+
+    Each row's radiation is placed where :meth:`Weather.at` places it (the middle of the step
+    ending at the row, plus ``radiation_shift``).  A clear day: its global horizontal total is at
+    least :data:`CLEAR_DAY_KT` of the extraterrestrial horizontal total at the file's location
+    (Spencer's declination and equation of time; a clear day's radiation is symmetric about
+    solar noon, so its centroid sits there).  Only whole days of the table count.
+    """
+    t_mid = np.asarray(w.time, float) - 0.5 * w.step + w.radiation_shift
+    day = np.floor(t_mid / SECONDS_PER_DAY).astype(np.int64)
+    doy = np.mod(day, 365) + 1
+    decl, eot = _spencer(doy)
+    solar_time = np.mod(t_mid, SECONDS_PER_DAY) / 3600.0 + (w.longitude - 15.0 * w.time_zone) / 15.0 + eot / 60.0
+    omega = np.radians(15.0 * (solar_time - 12.0))
+    lat = math.radians(w.latitude)
+    cosz = math.sin(lat) * np.sin(decl) + math.cos(lat) * np.cos(decl) * np.cos(omega)
+    g0 = SOLAR_CONSTANT * (1 + 0.033 * np.cos(2 * math.pi * doy / 365.0)) * np.maximum(cosz, 0.0)
+    ghi = np.asarray(w.ghi, float)
+    offsets = []
+    rows_per_day = SECONDS_PER_DAY / w.step
+    for d in np.unique(day):
+        sel = day == d
+        if sel.sum() < rows_per_day - 0.5:
+            continue  # a partial day at either end of the table
+        g, e = ghi[sel].sum(), g0[sel].sum()
+        if e <= 0 or g < CLEAR_DAY_KT * e:
+            continue
+        centroid = float(np.sum(ghi[sel] * np.mod(t_mid[sel], SECONDS_PER_DAY)) / g)
+        offsets.append(centroid - float(solar_noon(int(np.mod(d, 365)) + 1, w.longitude, w.time_zone)))
+    if not offsets:
+        return RadiationTiming(float("nan"), 0, limit_s)
+    return RadiationTiming(float(np.median(offsets)), len(offsets), limit_s)
 
 
 def synthetic(start_day: int = 1, days: int = 365, seed: int = 0, latitude: float = 50.8, longitude: float = 4.36,

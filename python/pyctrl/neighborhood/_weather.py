@@ -11,6 +11,15 @@ are values at the end of the hour, t = h*3600 s; irradiances are means over the 
 unchanged; a Buildings ``.mos`` table (rows at t = 0..8759*3600, without EPW's hour 8760)
 gives its own row at each hour h < 8760 and, for hour 8760, the value ``pyctrl.weather``
 interpolates when the year wraps (its row at t = 0); other steps are interpolated.
+
+Radiation timing (:func:`load_weather`): a file is read by its format's convention first
+(hourly means over the hour ending at the time stamp).  When its clear-day radiation centroid
+is then more than 15 min from solar noon (:func:`pyctrl.weather.radiation_timing`), and placing
+its rows half an hour later or earlier (each mean centred on its own time stamp, the other
+common convention) brings it within the limit, that placement is used, with a
+:class:`pyctrl.weather.RadiationTimingWarning` saying so; the scenario records the shift.  The
+Uccle TMYx 2007-2021 files are such a case: their centroid is 30 min before solar noon as
+documented, 0.4 min before it with the rows at their stamps (shift +1800 s).
 """
 import math
 from dataclasses import dataclass, field
@@ -122,11 +131,51 @@ def synthetic(latitude=UCCLE[0], longitude=UCCLE[1]):
     return hourly(synthetic_table(latitude, longitude), "synthetic")
 
 
-def load_weather(path=None):
-    """The one entry point: None/"synthetic" -> :func:`synthetic`, else the file read by ``pyctrl.weather``."""
+#: The placements tried when a file's radiation misses the sun (s later than the convention).
+CANDIDATE_SHIFTS_S = (1800.0, -1800.0)
+
+
+def radiation_shift(table, source):
+    """(shift in s, timing as read, timing with the shift) for a table, after the module docstring's rule."""
+    import warnings
+
+    as_read = _w.radiation_timing(table)
+    if not as_read.off:
+        return 0.0, as_read, as_read
+    tried = [(abs(t.offset_s), s, t) for s in CANDIDATE_SHIFTS_S
+             for t in [_w.radiation_timing(table.shifted(s))] if np.isfinite(t.offset_s)]
+    best = min(tried, default=None)
+    if best is None or best[2].off:
+        warnings.warn(f"weather file {source}: {as_read.describe()}; no half-hour placement fixes it, so the file is "
+                      f"used as read", _w.RadiationTimingWarning, stacklevel=3)
+        return 0.0, as_read, as_read
+    _, shift, fixed = best
+    warnings.warn(f"weather file {source}: {as_read.describe()}; its radiation is placed {abs(shift) / 60:.0f} min "
+                  f"{'later' if shift > 0 else 'earlier'} (each hourly mean centred on its own time stamp), which "
+                  f"puts the centroid {abs(fixed.offset_s) / 60:.1f} min from solar noon", _w.RadiationTimingWarning,
+                  stacklevel=3)
+    return shift, as_read, fixed
+
+
+def load_weather(path=None, shift="auto"):
+    """The one entry point: None/"synthetic" -> :func:`synthetic`, else the file read by ``pyctrl.weather``.
+
+    shift: "auto" (the module docstring's rule) or the seconds by which to place the
+    file's radiation later than its format's convention (0: as documented).
+    """
     if path is None or str(path) == "synthetic":
         return synthetic()
     p = Path(path)
     if not p.is_file():
         raise SettingsError(f"weather file {p} does not exist" if not p.exists() else f"weather file {p} is not a file")
-    return hourly(_w.read(p), str(p))
+    table = _w.read(p, check_timing=False)
+    if shift == "auto":
+        seconds, as_read, used = radiation_shift(table, str(p))
+    else:
+        seconds = float(shift)
+        as_read = _w.radiation_timing(table)
+        used = _w.radiation_timing(table.shifted(seconds))
+    w = hourly(table.shifted(seconds), str(p))
+    w.notes.update({"radiation_shift_s": seconds, "radiation_centroid_as_read_s": as_read.offset_s,
+                    "radiation_centroid_s": used.offset_s, "radiation_clear_days": used.clear_days})
+    return w

@@ -6,8 +6,9 @@
 DIR/scenario.json
     {"format": 1, "period", "start", "stop", "step": 60, "n_dwellings", "seed", "weather",
     "latitude", "longitude", "pv_kwp", "occupant_type", "persons", "annual_household_kwh",
-    ...} plus the sizing figures (``pv_yield_kwh_per_kwp``, ``annual_hp_kwh_estimate``,
-    ``annual_dhw_l45``) and the column list.
+    ...} plus the sizing figures (``pv_sizing``: the method, factor and cache key;
+    ``annual_hp_kwh``, ``annual_use_kwh``, ``pv_yield_kwh_per_kwp``, ``pv_use_ratio`` per
+    dwelling; ``annual_dhw_l45``) and the column list.
 DIR/profiles.csv
     header ``time,T_out,I_sol_s,P_pv_avail[1..N],P_load[1..N],dhw[1..N],T_set[1..N],Q_int[1..N]``,
     one row per 60 s from start to stop - 60, values held over [time, time + 60), written
@@ -17,15 +18,13 @@ The occupants are simulated for the whole year (so the yearly use that sizes eac
 and the written window come from one realisation); weather is hourly (EPW convention, see
 ``_weather``) and is interpolated to the middle of each minute.
 
-Sizing (kWp = yearly use / yearly yield per kWp) needs each dwelling's yearly heat-pump use
-before the plant has run, so it is estimated here (a choice, written down):
-
-* hot water: the year's tap volume heated from 10 to 45 degC, plus standing losses of the tank
-  (1.6 W/K x 35 K, the reference's UA at 55 degC in a 20 degC room), at COP 2.3 (the map's
-  value for 50 degC water near 2 degC outdoors);
-* space heating: a low-energy dwelling's heat loss coefficient of 100 W/K times the year's
-  degree-hours below 15 degC outdoors (gains cover the last 5 K to 20 degC), at a seasonal
-  COP of 3.5 for 35 degC floor-heating water.
+Sizing (the paper's rule, "sized to cover, on a yearly basis, the total electricity
+consumption"): kWp = factor x yearly use / yearly yield per kWp, both simulated.  The yearly
+use is the household's (the occupants' year, which the plant passes through unchanged) plus
+the heat pump's, taken from the plant itself under the reference controller
+(:mod:`pyctrl.neighborhood.sizing`, cached); the yield is the year of the AC profile per kWp
+that the plant is given as ``P_pv_avail``.  ``factor`` (``pv_factor``, default 1.0) scales
+the rule, for the sensitivity of curtailment to oversizing.
 """
 import json
 import os
@@ -35,10 +34,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import SettingsError
 from . import pv
 from ._weather import HOURS, load_weather
 from .interface import N_DWELLINGS
-from .occupancy import T_COLD, T_TAP, Occupants, TYPES, slot_times
+from .occupancy import Occupants, TYPES, slot_times
 from .periods import parse_period
 
 FORMAT = 1
@@ -46,12 +46,8 @@ STEP_S = 60
 PER_DWELLING = ("P_pv_avail", "P_load", "dhw", "T_set", "Q_int")
 GLOBAL_COLUMNS = ("time", "T_out", "I_sol_s")
 
-WATER_KWH_PER_L_K = 4186.0 / 3.6e6   # 1 litre of water, 1 K
-TANK_LOSS_W = 1.6 * 35.0
-COP_DHW = 2.3
-UA_DWELLING_W_K = 100.0
-T_BASE_HEATING = 15.0
-SCOP_SPACE = 3.5
+#: The paper's rule: PV covers the yearly use once.
+DEFAULT_PV_FACTOR = 1.0
 
 
 def column_names(n=N_DWELLINGS):
@@ -80,69 +76,120 @@ class Scenario:
         return self.data[:, first:first + n]
 
 
-def estimate_hp_kwh(annual_dhw_l45, weather):
-    """Yearly heat-pump electricity per dwelling (kWh) for the PV sizing (see the module docstring)."""
-    dhw_heat = np.asarray(annual_dhw_l45) * WATER_KWH_PER_L_K * (T_TAP - T_COLD) + TANK_LOSS_W * HOURS / 1000.0
-    degree_hours = np.sum(np.maximum(T_BASE_HEATING - weather.T_out, 0.0))
-    space_heat = UA_DWELLING_W_K * degree_hours / 1000.0
-    return dhw_heat / COP_DHW + space_heat / SCOP_SPACE
+class Context:
+    """What every window of one (seed, weather) year shares: the hourly weather, the PV
+    profile per kWp and the occupants' year.  Building it is the expensive part of a
+    scenario (the occupants' year, pvlib); :mod:`.sizing` renders many windows from one."""
+
+    def __init__(self, seed=0, weather=None, n_dwellings=N_DWELLINGS):
+        self.seed = int(seed)
+        self.n = int(n_dwellings)
+        self.weather_arg = weather
+        self.weather = w = load_weather(weather)
+        self.hourly = pv.hourly(w)
+        ghi_slot = pv.hourly_to_steps(w.ghi, slot_times() - 30.0)
+        self.occupants = Occupants(self.seed, self.n, ghi_slot)
+        self.household_kwh = self.occupants.annual_household_kwh()
+        self.dhw_l45 = self.occupants.annual_dhw_litres()
+        # The yield the plant sees: the year of P_pv_avail per kWp at its 60 s steps.
+        year = np.arange(0.0, HOURS * 3600.0, STEP_S)
+        self.yield_kwh_per_kwp = float(pv.hourly_to_steps(self.hourly["ac_per_kwp"], year).sum()
+                                       * STEP_S / 3.6e6)
+
+    def data(self, start, stop, kwp):
+        """The profiles.csv table of [start, stop) s for PV sizes ``kwp`` (n,): (rows, columns)."""
+        w = self.weather
+        t = np.arange(start, stop, STEP_S, dtype=float)
+        mid = t + STEP_S / 2.0
+        profiles = self.occupants.render(start, stop)
+        ac = pv.hourly_to_steps(self.hourly["ac_per_kwp"], t)
+        columns = [t, w.temperature_at(mid), pv.hourly_to_steps(self.hourly["south_vertical"], t)]
+        blocks = {
+            "P_pv_avail": ac[:, None] * np.asarray(kwp, float)[None, :],
+            "P_load": profiles["P_load"].T,
+            "dhw": profiles["dhw"].T,
+            "T_set": profiles["T_set"].T,
+            "Q_int": profiles["Q_int"].T,
+        }
+        return np.column_stack(columns + [blocks[q] for q in PER_DWELLING])
+
+    def meta(self, name, start, stop):
+        """The part of scenario.json that does not depend on the PV sizes."""
+        w = self.weather
+        h = self.occupants.households
+        return {
+            "format": FORMAT,
+            "period": name,
+            "start": float(start),
+            "stop": float(stop),
+            "step": STEP_S,
+            "n_dwellings": self.n,
+            "seed": self.seed,
+            "weather": "synthetic" if w.source == "synthetic" else str(Path(w.source).resolve()),
+            "latitude": w.latitude,
+            "longitude": w.longitude,
+            "time_zone_hours": w.tz_hours,
+            "weather_radiation_shift_s": float(w.notes.get("radiation_shift_s", 0.0)),
+            "weather_radiation_centroid_min": _minutes(w.notes.get("radiation_centroid_s")),
+            "weather_radiation_centroid_as_read_min": _minutes(w.notes.get("radiation_centroid_as_read_s")),
+            "occupant_type": [int(x) for x in h.occupant_type],
+            "occupant_type_names": {str(o.number): o.name for o in TYPES},
+            "persons": [int(x) for x in h.persons],
+            "annual_household_kwh": [float(x) for x in self.household_kwh],
+            "annual_dhw_l45": [float(x) for x in self.dhw_l45],
+            "columns": column_names(self.n),
+        }
 
 
-def generate(period="winter", seed=0, weather=None, n_dwellings=N_DWELLINGS):
+def _minutes(seconds):
+    """Seconds -> minutes for scenario.json (None when unknown: the synthetic year, no clear day)."""
+    return None if seconds is None or not np.isfinite(seconds) else float(seconds) / 60.0
+
+
+def _check_factor(pv_factor):
+    try:
+        f = float(pv_factor)
+    except (TypeError, ValueError):
+        raise SettingsError(f"PV sizing factor {pv_factor!r} is not a number") from None
+    if not (np.isfinite(f) and 0.0 < f <= 10.0):
+        raise SettingsError(f"PV sizing factor {pv_factor!r} is outside (0, 10]; 1.0 is the paper's rule "
+                            "(PV covers the yearly use)")
+    return f
+
+
+def generate(period="winter", seed=0, weather=None, n_dwellings=N_DWELLINGS, pv_factor=DEFAULT_PV_FACTOR,
+             cache_dir=None, context=None):
     """Build the scenario of ``period`` ("winter", "summer" or "START:END") in memory.
 
     weather: None or "synthetic" for the synthetic year, else an EPW or .mos file.
+    pv_factor: kWp = pv_factor x yearly use / yearly yield per kWp (1.0: the paper's rule).
+    cache_dir: where the plant's yearly use is cached (default :func:`.sizing.default_cache_dir`).
+    context: a :class:`Context` of this (seed, weather, n_dwellings) to reuse (it is built otherwise).
     """
-    per = parse_period(period)
-    w = load_weather(weather)
-    hourly = pv.hourly(w)
-    yield_kwp = pv.annual_yield_kwh_per_kwp(hourly["ac_per_kwp"])
-    ghi_slot = pv.hourly_to_steps(w.ghi, slot_times() - 30.0)
-    occ = Occupants(seed, n_dwellings, ghi_slot)
-    household = occ.annual_household_kwh()
-    dhw_l = occ.annual_dhw_litres()
-    hp = estimate_hp_kwh(dhw_l, w)
-    kwp = pv.size_kwp(household + hp, yield_kwp)
+    from . import sizing
 
-    t = np.arange(per.start, per.stop, STEP_S, dtype=float)
-    mid = t + STEP_S / 2.0
-    profiles = occ.render(per.start, per.stop)
-    ac = pv.hourly_to_steps(hourly["ac_per_kwp"], t)
-    columns = [t, w.temperature_at(mid), pv.hourly_to_steps(hourly["south_vertical"], t)]
-    blocks = {
-        "P_pv_avail": ac[:, None] * kwp[None, :],
-        "P_load": profiles["P_load"].T,
-        "dhw": profiles["dhw"].T,
-        "T_set": profiles["T_set"].T,
-        "Q_int": profiles["Q_int"].T,
-    }
-    data = np.column_stack(columns + [blocks[q] for q in PER_DWELLING])
-    h = occ.households
-    meta = {
-        "format": FORMAT,
-        "period": per.name,
-        "start": per.start,
-        "stop": per.stop,
-        "step": STEP_S,
-        "n_dwellings": n_dwellings,
-        "seed": int(seed),
-        "weather": "synthetic" if w.source == "synthetic" else str(Path(w.source).resolve()),
-        "latitude": w.latitude,
-        "longitude": w.longitude,
-        "time_zone_hours": w.tz_hours,
+    per = parse_period(period)
+    factor = _check_factor(pv_factor)
+    ctx = Context(seed, weather, n_dwellings) if context is None else context
+    use = sizing.yearly_use(ctx, cache_dir=cache_dir)
+    kwp = pv.size_kwp(factor * use.use_kwh, use.yield_kwh_per_kwp)
+    data = ctx.data(per.start, per.stop, kwp)
+    meta = ctx.meta(per.name, per.start, per.stop)
+    produced = kwp * use.yield_kwh_per_kwp
+    meta.update({
         "pv_kwp": [float(x) for x in kwp],
         "pv_tilt_deg": pv.TILT_DEG,
         "pv_azimuth_deg": pv.AZIMUTH_DEG,
         "pv_inverter_efficiency": pv.INVERTER_EFFICIENCY,
-        "pv_yield_kwh_per_kwp": yield_kwp,
-        "occupant_type": [int(x) for x in h.occupant_type],
-        "occupant_type_names": {str(o.number): o.name for o in TYPES},
-        "persons": [int(x) for x in h.persons],
-        "annual_household_kwh": [float(x) for x in household],
-        "annual_hp_kwh_estimate": [float(x) for x in hp],
-        "annual_dhw_l45": [float(x) for x in dhw_l],
-        "columns": column_names(n_dwellings),
-    }
+        "pv_yield_kwh_per_kwp": use.yield_kwh_per_kwp,
+        "pv_sizing": {"factor": factor, **use.describe()},
+        "annual_hp_kwh": [float(x) for x in use.hp_kwh],
+        "annual_use_kwh": [float(x) for x in use.use_kwh],
+        "annual_pv_kwh": [float(x) for x in produced],
+        "pv_use_ratio": [float(x) for x in produced / use.use_kwh],
+        "pv_use_ratio_total": float(produced.sum() / use.use_kwh.sum()),
+    })
+    # The household figures are the ones the sizing used (the same occupants' year).
     return Scenario(meta, column_names(n_dwellings), data)
 
 
@@ -173,9 +220,10 @@ def write(scenario, out_dir):
     return out
 
 
-def write_scenario(out_dir, period="winter", seed=0, weather=None, n_dwellings=N_DWELLINGS):
-    """Generate the scenario and write it into out_dir; returns the :class:`Scenario`."""
-    scenario = generate(period, seed, weather, n_dwellings)
+def write_scenario(out_dir, period="winter", seed=0, weather=None, n_dwellings=N_DWELLINGS,
+                   pv_factor=DEFAULT_PV_FACTOR, cache_dir=None):
+    """Generate the scenario (see :func:`generate`) and write it into out_dir; returns the :class:`Scenario`."""
+    scenario = generate(period, seed, weather, n_dwellings, pv_factor, cache_dir)
     write(scenario, out_dir)
     return scenario
 
