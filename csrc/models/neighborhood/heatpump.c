@@ -10,8 +10,8 @@
  *
  * The map passes through all six and claims nothing they do not support:
  * where it leaves them it takes the lower of two extrapolations or holds
- * the last figure, so it never gives more than the previous map (a Carnot
- * fraction interpolated and held) outside the figures' range:
+ * the last figure (the previous map extrapolated a Carnot fraction, which
+ * gave COP 6.3 at 35/18 degC and the cap of 6 at small lifts):
  *
  *   50 degC line   piecewise linear in T_out through its four points; below
  *                  -10 degC the first segment's slope carries on (it falls
@@ -20,10 +20,11 @@
  *                  line times the ratio COP35/COP50 of the figures (1.454
  *                  at 2, 1.475 at 7 degC, held beyond), which keeps the
  *                  four-point line's shape (defrost near 2 degC), and (b) the
- *                  Carnot COP times the Carnot fraction of the nearer point
- *                  (0.339 at 2, 0.347 at 7 degC).  Below 2 degC (b) is lower
- *                  (2.33 against 2.57 at -10 degC), above 7 degC (a) is
- *                  (4.28 against 4.65 at 12 degC, 4.84 against 6.29 at 18).
+ *                  Carnot COP times the figures' Carnot fraction (0.339 at
+ *                  2, 0.347 at 7 degC, interpolated between, held beyond).
+ *                  Below 2 degC (b) is lower (2.33 against 2.57 at -10
+ *                  degC), above 7 degC (a) is (4.28 against 4.65 at 12
+ *                  degC, 4.84 against 6.29 at 18).
  *   35..50 degC    1/COP (electricity per unit of heat) linear in the water
  *                  temperature between the lines, as it nearly is for a
  *                  Carnot cycle (1/COP_C = 1 - T_out/T_w).  A chord of the
@@ -66,8 +67,10 @@
  *     effectiveness model is exact: T_cond = T_slab + Q/(eps_fh m_hp c_p),
  *     eps_fh = 1 - exp(-UA_fh/(m_hp c_p)).
  *   P_el = Q / COP(T_cond, T_out).
- * Q_nom 2.6 kW gives about 1.2 kW electric while charging a tank at 50 degC
- * in March (the reference's P_nom of the bidding and MPC studies).
+ * Q_nom 2.6 kW gives about 1.2 kW electric at 50 degC water in March (the
+ * reference's P_nom of the bidding and MPC studies).  Under the reference's
+ * 53-55 degC hysteresis the condenser runs at about 54 degC (heat-weighted),
+ * so a charging unit draws 1.3-1.6 kW.
  *
  * SPDX-License-Identifier: BSD-3-Clause
  */
