@@ -120,12 +120,22 @@ def figure1(data: dict, path: Path, days: float) -> Path:
 def report_from_csv(path: Path, days: float = 7.0) -> dict:
     """A report dict (enough for :func:`coupling_plots`) from a ``coupling.csv``.
 
-    Lets the figures be redrawn from a CSV that merges several runs (docs/coupling.csv).
+    Lets the figures be redrawn from a CSV that merges several runs (docs/coupling.csv, whose
+    column ``run`` names the run): where a (model, method, step) appears more than once, the
+    first row counts.
     """
     import csv
 
     with open(path, newline="", encoding="ascii") as f:
         rows = list(csv.DictReader(f))
+    seen = set()
+    first = []
+    for r in rows:
+        key = (r["model"], r["method"], float(r["step_s"]))
+        if key not in seen:
+            seen.add(key)
+            first.append(r)
+    rows = first
     results, models, methods = [], [], []
     for r in rows:
         results.append({"model": r["model"], "method": r["method"], "step_s": float(r["step_s"]),
@@ -139,8 +149,9 @@ def report_from_csv(path: Path, days: float = 7.0) -> dict:
 
     order = [m for m in M.METHODS if m in methods] + [m for m in methods if m not in M.METHODS]
     max_calls = min((int(r["calls"]) for r in rows if r["extrapolated"] == "true"), default=0)
+    runs = sorted({x["runs"] for x in results})
     return {"config": {"models": models, "methods": order, "days": days,
-                       "repeat": max(x["runs"] for x in results), "max_calls": max_calls},
+                       "repeat": runs[0] if len(runs) == 1 else f"{runs[0]}-{runs[-1]}", "max_calls": max_calls},
             "results": results, "labels": {n: M.METHODS[n].label for n in order if n in M.METHODS}}
 
 
