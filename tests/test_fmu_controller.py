@@ -4,7 +4,7 @@
 Both FMI versions are validated by fmpy and simulated against answers known
 without the FMU; the controller FMU steps the room plant FMU in one fmpy
 master loop and reproduces pyctrl-sim with the same controller; a C host
-(tests/c/fmi2_host.c, no Python in it) loads the FMU, cycles it 10^4 times
+(tests/c/fmi2_host.c and fmi3_host.c, no Python in them) loads the FMU, cycles it 10^4 times
 and rolls it back; every fault fixture of the reliability suite goes
 through the FMU in a child process; state get/set/serialise reproduces the
 same outputs.
@@ -274,11 +274,13 @@ def test_two_fmus_and_two_loads_in_one_process(built, tmp_path):
 
 @pytest.fixture(scope="module")
 def c_host(tmp_path_factory):
-    exe = tmp_path_factory.mktemp("host") / "fmi2_host"
-    subprocess.run([CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{fmi_include_dir()}",
-                    str(REPO / "tests" / "c" / "fmi2_host.c"), "-o", str(exe), "-ldl"], check=True,
-                   capture_output=True, timeout=120)
-    return exe
+    """The C hosts (tests/c/fmi2_host.c, fmi3_host.c), compiled here with the project's warnings."""
+    d = tmp_path_factory.mktemp("host")
+    for v in (2, 3):
+        subprocess.run([CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror", f"-I{fmi_include_dir()}",
+                        str(REPO / "tests" / "c" / f"fmi{v}_host.c"), "-o", str(d / f"fmi{v}_host"), "-ldl"],
+                       check=True, capture_output=True, timeout=120)
+    return d
 
 
 def _host(c_host, made, tmp_path, mode, n, h, u=19.0, env=None):
@@ -286,16 +288,18 @@ def _host(c_host, made, tmp_path, mode, n, h, u=19.0, env=None):
     d = tmp_path / f"host-{made.path.stem}"
     if not d.exists():
         fmpy.extract(str(made.path), unzipdir=str(d))
-    v = {x.name: x for x in md.modelVariables}
+    three = md.fmiVersion.startswith("3")
     ins = ",".join(str(x.valueReference) for x in md.modelVariables if x.causality == "input") or "-"
     outs = ",".join(str(x.valueReference) for x in md.modelVariables if x.causality == "output") or "-"
-    assert v  # the description was read
-    return subprocess.run([str(c_host), str(d), md.coSimulation.modelIdentifier, md.guid, ins, outs, mode, str(n),
+    exe = c_host / ("fmi3_host" if three else "fmi2_host")
+    token = md.instantiationToken if three else md.guid
+    return subprocess.run([str(exe), str(d), md.coSimulation.modelIdentifier, token, ins, outs, mode, str(n),
                            str(h), str(u)], capture_output=True, text=True, timeout=300, env=env, cwd=tmp_path)
 
 
-def test_c_host_steps_the_controller(c_host, built, tmp_path):
-    p = _host(c_host, built["hyst2"], tmp_path, "run", 3, 60.0, u=19.0)
+@pytest.mark.parametrize("name", ["hyst2", "hyst3"])
+def test_c_host_steps_the_controller(c_host, built, tmp_path, name):
+    p = _host(c_host, built[name], tmp_path, "run", 3, 60.0, u=19.0)
     assert p.returncode == 0, p.stdout + p.stderr
     assert [ln.split() for ln in p.stdout.splitlines() if ln.startswith("y ")] == \
         [["y", "60", "1"], ["y", "120", "1"], ["y", "180", "1"]]
@@ -319,12 +323,13 @@ def test_c_host_with_only_pyctrl_on_the_path_finds_the_carried_module(c_host, bu
             assert last[2:] == ["2", "10", "19"]
 
 
-def test_c_host_10000_instantiate_free_cycles(c_host, built, tmp_path):
-    p = _host(c_host, built["hyst2"], tmp_path, "cycles", 10000, 60.0)
+@pytest.mark.parametrize("name", ["hyst2", "hyst3"])
+def test_c_host_10000_instantiate_free_cycles(c_host, built, tmp_path, name):
+    p = _host(c_host, built[name], tmp_path, "cycles", 10000, 60.0)
     assert p.returncode == 0 and "cycles 10000" in p.stdout, p.stdout[-2000:] + p.stderr[-2000:]
 
 
-@pytest.mark.parametrize("name", ["hyst2", "counter2", "user"])
+@pytest.mark.parametrize("name", ["hyst2", "counter2", "user", "hyst3", "counter3"])
 def test_c_host_rollback_and_serialised_state_reproduce_the_outputs(c_host, built, tmp_path, name):
     p = _host(c_host, built[name], tmp_path, "state", 7, 10.0, u=19.5)
     assert p.returncode == 0, p.stdout + p.stderr
