@@ -76,10 +76,16 @@ class DeviceAgent:
         self.p_nom = float(p_nom)
         self.command = 0.0
 
-    def bid(self, T_s):
-        """Step 1: the bidding curve for the measured top temperature ``T_s`` (degC)."""
+    def bid(self, T_s, p=None):
+        """Step 1: the bidding curve for the measured top temperature ``T_s`` (degC).
+
+        ``p`` (W), when given, is the power the heat pump is expected to draw
+        if it charges over the next period (an estimate from measurements,
+        see :class:`~pyctrl.controllers.market_mpc.MarketMPC`), else ``p_nom``.
+        The paper bids the fixed P_nom and calls it an approximation.
+        """
         T_s = float(T_s)
-        return Bid(self.agent, breakpoint(T_s, self.T_m, self.T_M), self.p_nom, T_s)
+        return Bid(self.agent, breakpoint(T_s, self.T_m, self.T_M), self.p_nom if p is None else float(p), T_s)
 
     def evaluate(self, bid, broadcast):
         """Step 4: this agent's curve at the broadcast priority."""

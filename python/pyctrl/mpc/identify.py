@@ -11,8 +11,12 @@ residuals:
 ``"one_step"``              theta[i+1] - model(theta[i]): linear, a good start.
 
 The one-step fit starts the simulation fit.  :class:`Fit` reports the fit's
-quality: RMSE, R^2 of the simulated trajectory, and standard errors of a and c
-from the Jacobian at the optimum.
+quality: RMSE, R^2 of what was fitted (the one-step increments theta[i+1] -
+theta[i], or the simulated trajectory), standard errors of the parameters
+from the Jacobian at the optimum, and the mean and standard deviation of the
+one-step residuals (measured minus predicted, the sign of the MPC's per-plan
+bias).  With the heat of the DHW draws ``d`` (the draw variant, not in the
+paper) a third parameter e is fitted.
 """
 from dataclasses import dataclass
 
@@ -27,15 +31,20 @@ from .model import AggregatedModel
 class Fit:
     """Result of :func:`identify`."""
 
-    model: AggregatedModel   #: the identified a and c
+    model: AggregatedModel   #: the identified a and c (and e with draws)
     rmse: float              #: K, root mean square of the residuals
-    r2: float                #: 1 - SSE / variance of theta about its mean
+    r2: float                #: 1 - SSE / variance of the fitted target about its mean
     stderr_a: float          #: standard error of a (from (J^T J)^-1 s^2)
     stderr_c: float          #: standard error of c
     n: int                   #: number of residuals
     kind: str                #: "simulation" or "one_step"
     status: int              #: least_squares' status (> 0: converged)
     message: str
+    stderr_e: float = float("nan")  #: standard error of e (NaN without draws)
+    #: K, mean and standard deviation of the one-step residuals theta[i+1] - model(theta[i])
+    #: whatever ``kind``: the in-sample counterpart of the MPC's per-plan bias.
+    resid_mean: float = float("nan")
+    resid_std: float = float("nan")
 
     @property
     def a(self):
@@ -45,13 +54,24 @@ class Fit:
     def c(self):
         return self.model.c
 
+    @property
+    def e(self):
+        return self.model.e
 
-def _simulate(p, theta0, theta_out, u):
-    return AggregatedModel(p[0], p[1]).simulate(theta0, theta_out, u)
+    def as_dict(self):
+        """The fit as JSON-ready numbers (what run.json records)."""
+        return {"a": self.a, "c": self.c, "e": self.e, "r2": self.r2, "rmse": self.rmse,
+                "resid_mean": self.resid_mean, "resid_std": self.resid_std,
+                "stderr_a": self.stderr_a, "stderr_c": self.stderr_c, "stderr_e": self.stderr_e,
+                "n": self.n, "kind": self.kind, "status": self.status}
 
 
-def identify(theta, theta_out, u, kind="simulation", x0=None):
-    """Fit a and c of equation (2) to a sampled trajectory.
+def _model(p):
+    return AggregatedModel(p[0], p[1], p[2] if len(p) > 2 else 0.0)
+
+
+def identify(theta, theta_out, u, kind="simulation", x0=None, d=None):
+    """Fit a and c of equation (2) (and e, with draws ``d``) to a sampled trajectory.
 
     Parameters
     ----------
@@ -63,8 +83,10 @@ def identify(theta, theta_out, u, kind="simulation", x0=None):
         Total heat-pump power over each step, W.
     kind : {"simulation", "one_step"}
         The residual to minimise (module docstring).
-    x0 : (a, c), optional
+    x0 : (a, c) or (a, c, e), optional
         Start of the simulation fit; default: the one-step fit.
+    d : array of N floats, optional
+        Heat of the DHW draws over each step, W (the draw variant; fits e too).
 
     Returns
     -------
@@ -77,39 +99,54 @@ def identify(theta, theta_out, u, kind="simulation", x0=None):
     if len(theta) != n + 1 or len(theta_out) != n:
         raise ValueError(f"identify: theta needs {n + 1} samples and theta_out {n} for {n} inputs, "
                          f"got {len(theta)} and {len(theta_out)}")
+    if d is not None:
+        d = np.asarray(d, float)
+        if len(d) != n:
+            raise ValueError(f"identify: d needs {n} values for {n} inputs, got {len(d)}")
     if n < 3:
         raise ValueError(f"identify: needs at least 3 steps, got {n}")
     if kind not in ("simulation", "one_step"):
         raise ValueError(f"identify: kind must be 'simulation' or 'one_step', got {kind!r}")
-    # Scale c to the order of a so LM's finite differences and steps are balanced.
-    scale = np.array([1.0, 1.0 / max(np.max(np.abs(u)), 1.0)])
+    if not (np.all(np.isfinite(theta)) and np.all(np.isfinite(theta_out)) and np.all(np.isfinite(u))
+            and (d is None or np.all(np.isfinite(d)))):
+        raise ValueError("identify: the data hold NaN or infinite values")
+    # Scale c (and e) to the order of a so LM's finite differences and steps are balanced.
+    scale = [1.0, 1.0 / max(np.max(np.abs(u)), 1.0)]
+    cols = [theta[:-1] - theta_out, u]
+    if d is not None:
+        scale.append(1.0 / max(np.max(np.abs(d)), 1.0))
+        cols.append(d)
+    scale = np.array(scale)
     dtheta = theta[1:] - theta[:-1]
-    X = np.column_stack((theta[:-1] - theta_out, u)) * scale
+    X = np.column_stack(cols) * scale
 
     def one_step(q):
         return X @ q - dtheta
 
-    fit = least_squares(one_step, np.zeros(2), method="lm")
+    fit = least_squares(one_step, np.zeros(len(scale)), method="lm")
     if kind == "simulation":
         start = fit.x if x0 is None else np.asarray(x0, float) / scale
-        fit = least_squares(lambda q: _simulate(q * scale, theta[0], theta_out, u)[1:] - theta[1:],
+        fit = least_squares(lambda q: _model(q * scale).simulate(theta[0], theta_out, u, d)[1:] - theta[1:],
                             start, method="lm")
     if fit.status <= 0:
         raise PyctrlError(f"identify: Levenberg-Marquardt did not converge ({fit.message})")
-    a, c = fit.x * scale
+    p = fit.x * scale
+    model = _model(p)
     r = fit.fun
     sse = float(r @ r)
-    dof = max(len(r) - 2, 1)
+    dof = max(len(r) - len(p), 1)
     try:
         cov = np.linalg.inv(fit.jac.T @ fit.jac) * (sse / dof)
         se = np.sqrt(np.abs(np.diag(cov))) * scale
     except np.linalg.LinAlgError:  # e.g. u constant zero: c is not identifiable
-        se = np.array([np.inf, np.inf])
+        se = np.full(len(p), np.inf)
     target = dtheta if kind == "one_step" else theta[1:]
     sst = float(np.sum((target - target.mean()) ** 2))
     r2 = 1.0 - sse / sst if sst > 0 else float("nan")
-    return Fit(AggregatedModel(float(a), float(c)), float(np.sqrt(sse / len(r))), r2,
-               float(se[0]), float(se[1]), len(r), kind, int(fit.status), str(fit.message))
+    one = X @ (p / scale) - dtheta
+    return Fit(model, float(np.sqrt(sse / len(r))), r2, float(se[0]), float(se[1]), len(r), kind,
+               int(fit.status), str(fit.message), float(se[2]) if len(se) > 2 else float("nan"),
+               float(-one.mean()), float(one.std()))
 
 
 def identify_from_measurements(times, rows, period=900.0, kind="simulation"):

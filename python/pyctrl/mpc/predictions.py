@@ -6,7 +6,10 @@ The scenario directory (DIR/scenario.json and DIR/profiles.csv, one row per
 neighborhood scenario``; the plant reads the same files, so the MPC's
 predictions are exact.  The MPC needs, per 15-minute step i of its horizon,
 the mean outdoor temperature, the total household power P_occ,i and the total
-available PV power P_PV,i of the neighbourhood (equations (4) and (9)).
+available PV power P_PV,i of the neighbourhood (equations (4) and (9)).  The
+draw variant of MarketMPC (not in the paper) also reads the heat of the DHW
+draws, :meth:`Predictions.draws`: the scenario's ``dhw`` columns (l/min of
+water at T_MIX = 45 degC) as heat above the cold water, W.
 
 Block means come from cumulative sums, so a horizon costs a few vector
 operations whatever N.  Beyond the end of the scenario the last row is held.
@@ -21,6 +24,11 @@ import numpy as np
 from ..errors import SettingsError
 
 STEP = 60.0
+#: degC, the plant's default mixing-valve and cold-water temperatures (csrc/models/neighborhood):
+#: a draw of 1 l/min at T_MIX takes (T_MIX - T_COLD) * 4186 / 60 W of heat from its tank.
+T_MIX = 45.0
+T_COLD = 10.0
+DRAW_W_PER_LPM = (T_MIX - T_COLD) * 4186.0 / 60.0
 
 
 class Predictions:
@@ -66,6 +74,10 @@ class Predictions:
         missing = [w for w in want if w not in col]
         if missing:
             raise SettingsError(f"{csv_path}: missing column(s) {', '.join(missing[:5])}")
+        draw_cols = [f"dhw[{k}]" for k in range(1, n + 1)]
+        self.has_draws = all(w in col for w in draw_cols)
+        if self.has_draws:
+            want += draw_cols
         data = np.loadtxt(csv_path, delimiter=",", skiprows=1, ndmin=2,
                           usecols=[col[w] for w in want])
         self.time = data[:, 0]
@@ -76,9 +88,11 @@ class Predictions:
         P_pv = data[:, 2 + n:2 + 2 * n].sum(axis=1)
         # Pad with the last row so any horizon started before stop is covered.
         pad = self.per * (horizon + 1)
-        series = np.vstack([T_out, P_occ, P_pv])
+        draws = (data[:, 2 + 2 * n:2 + 3 * n].sum(axis=1) * DRAW_W_PER_LPM if self.has_draws
+                 else np.zeros(len(T_out)))
+        series = np.vstack([T_out, P_occ, P_pv, draws])
         series = np.concatenate([series, np.repeat(series[:, -1:], pad, axis=1)], axis=1)
-        self._cs = np.concatenate([np.zeros((3, 1)), np.cumsum(series, axis=1)], axis=1)
+        self._cs = np.concatenate([np.zeros((4, 1)), np.cumsum(series, axis=1)], axis=1)
         self._rows = series.shape[1]
         self._offsets = {}
 
@@ -88,6 +102,15 @@ class Predictions:
         The 60 s row holding ``t`` starts the first step (t is a sample time
         of the plant, so it falls on a row).
         """
+        means = self._means(t, N)
+        return means[0], means[1], means[2]
+
+    def draws(self, t, N):
+        """The heat of the DHW draws of all dwellings, W, as means over the N steps from ``t``
+        (zeros if the scenario has no ``dhw`` columns)."""
+        return self._means(t, N)[3]
+
+    def _means(self, t, N):
         i0 = int(np.floor((t - self.start) / self.step + 1e-9))
         i0 = min(max(i0, 0), len(self.time) - 1)
         off = self._offsets.get(N)
@@ -97,12 +120,11 @@ class Predictions:
         if idx[-1] >= self._rows + 1:
             raise ValueError(f"Predictions: horizon N={N} exceeds the one they were built for")
         s = self._cs[:, idx]
-        means = (s[:, 1:] - s[:, :-1]) / self.per
-        return means[0], means[1], means[2]
+        return (s[:, 1:] - s[:, :-1]) / self.per
 
 
 def write_scenario(directory, start, T_out, P_load, P_pv_avail, *, step=60.0, period="synthetic",
-                   seed=0, extra=None):
+                   seed=0, extra=None, dhw=None):
     """Write a scenario directory (scenario.json, profiles.csv) from arrays.
 
     ``T_out`` has one value per row; ``P_load`` and ``P_pv_avail`` are
@@ -119,7 +141,8 @@ def write_scenario(directory, start, T_out, P_load, P_pv_avail, *, step=60.0, pe
     time = start + step * np.arange(rows)
     zeros = np.zeros((rows, n))
     cols = [("time", time[:, None]), ("T_out", T_out[:, None]), ("I_sol_s", np.zeros((rows, 1))),
-            ("P_pv_avail", P_pv_avail), ("P_load", P_load), ("dhw", zeros), ("T_set", zeros + 20.0),
+            ("P_pv_avail", P_pv_avail), ("P_load", P_load),
+            ("dhw", zeros if dhw is None else np.asarray(dhw, float)), ("T_set", zeros + 20.0),
             ("Q_int", zeros)]
     header, blocks = [], []
     for name, block in cols:

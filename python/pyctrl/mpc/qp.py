@@ -22,6 +22,18 @@ box rows.  In OSQP's form 1/2 x'Px + q'x: P = 2 I on u, q = 2 (P_occ - P_PV)
 (:meth:`CentralQP.solve`), a new model only the 2N entries of A that hold a
 and c (:meth:`CentralQP.set_model`), all through ``OSQP.update`` with the
 solver's previous solution as warm start.
+
+None of these QPs is infeasible while theta_0 lies in the comfort band or
+can reach it in one step; they are degenerate (a linear term of order W /
+1000 = 300 against a Hessian of 2), so ADMM may need thousands of
+iterations to meet its tolerances.  ``max_iter`` is therefore 20000: on the
+runs of the case study that removed every stop at the limit (the former
+4000 left up to 24 of 289 plans of a run without a plan).  A solve that is
+still not "solved" is tried once more from a cold start (zero warm start)
+before it is reported as failed.  :attr:`CentralQP.stats` counts solves,
+failures, retries and iterations; ``keep_hardest=K`` keeps the K solves with
+the most iterations (their q, l, u and warm start), which
+:func:`save_hardest` writes as test fixtures and :func:`load_qp` reads.
 """
 from dataclasses import dataclass
 
@@ -36,7 +48,7 @@ _SOLVED = osqp.SolverStatus.OSQP_SOLVED
 
 #: OSQP settings used unless overridden; polishing makes the active set exact,
 #: which keeps u_0 on its bounds when the bounds bind.
-DEFAULT_SETTINGS = dict(eps_abs=1e-5, eps_rel=1e-5, max_iter=4000, polishing=True, verbose=False,
+DEFAULT_SETTINGS = dict(eps_abs=1e-5, eps_rel=1e-5, max_iter=20000, polishing=True, verbose=False,
                         warm_starting=True)
 
 
@@ -70,9 +82,12 @@ class CentralQP:
         Upper bound (7) of u_i for i >= 1, W (33 P_nom).
     settings : dict, optional
         OSQP settings over :data:`DEFAULT_SETTINGS`.
+    keep_hardest : int, default 0
+        Keep the data of this many solves with the most iterations (``self.hardest``).
     """
 
-    def __init__(self, N, model=None, T_m=52.0, T_M=60.0, W=0.0, u_max=33 * 1200.0, settings=None):
+    def __init__(self, N, model=None, T_m=52.0, T_M=60.0, W=0.0, u_max=33 * 1200.0, settings=None,
+                 keep_hardest=0):
         if int(N) != N or N < 1:
             raise SettingsError(f"CentralQP: N must be a positive integer, got {N!r}")
         if not T_m < T_M:
@@ -122,6 +137,11 @@ class CentralQP:
         self._rhs = np.empty(N)
         opts = dict(DEFAULT_SETTINGS)
         opts.update(settings or {})
+        self.settings = opts
+        self.stats = {"solves": 0, "not_solved": 0, "retries": 0, "iterations": []}
+        self.keep_hardest = int(keep_hardest)
+        self.hardest = []   # (iterations, dict of arrays), most iterations first
+        self._last = None   # (x, y) of the last solve: the warm start of the next
         self._solver = osqp.OSQP()
         # The equality rows' bounds are set by every solve(); zeros until then.
         self._solver.setup(P, self._q, A, np.r_[np.zeros(N), self._l[N:]],
@@ -140,21 +160,25 @@ class CentralQP:
         self.A.data[:] = self._Ax
         self._solver.update(Ax=self._Ax)
 
-    def vectors(self, theta0, theta_out, P_occ, P_pv, P_m, P_M):
+    def vectors(self, theta0, theta_out, P_occ, P_pv, P_m, P_M, d=None, u_max=None):
         """(q, l, u) of the QP for one step, in the solver's units (for tests)."""
         N, a, s, tc = self.N, self.model.a, self._s, self._theta_c
         # s a (theta_c - theta_out), and theta_0 moved into the first row.
         np.subtract(tc, theta_out, out=self._rhs)
         self._rhs *= s * a
         self._rhs[0] = s * ((1.0 + a) * theta0 - a * theta_out[0] - tc)
+        if d is not None and self.model.e != 0.0:
+            # The draw variant: e d_i on the right side of every model row.
+            self._rhs += (s * self.model.e) * np.asarray(d, float)
         self._l[:N] = self._rhs
         self._u[:N] = self._rhs
         self._l[N] = P_m / 1000.0
         self._u[N] = P_M / 1000.0
+        self._u[N + 1:2 * N] = (self.u_max if u_max is None else u_max) / 1000.0
         self._q[:N] = (np.asarray(P_occ) - np.asarray(P_pv)) * (2.0 / 1000.0) + self.W / 1000.0
         return self._q, self._l, self._u
 
-    def solve(self, theta0, theta_out, P_occ, P_pv, P_m=0.0, P_M=None):
+    def solve(self, theta0, theta_out, P_occ, P_pv, P_m=0.0, P_M=None, d=None, u_max=None):
         """Solve for one step.
 
         Parameters
@@ -165,19 +189,40 @@ class CentralQP:
             Predicted outdoor temperature (degC), household and PV power (W).
         P_m, P_M : float
             Bounds (6) of u_0 from the bidding curves, W; P_M defaults to u_max.
+        d : array of N floats, optional
+            Predicted heat of the DHW draws, W (used when the model's e is not 0).
+        u_max : float, optional
+            Bound (7) of u_1..u_{N-1} for this solve, W (default: the constructor's).
 
         Returns
         -------
         QPResult
         """
         if P_M is None:
-            P_M = self.u_max
-        q, l, u = self.vectors(theta0, theta_out, P_occ, P_pv, P_m, P_M)
+            P_M = self.u_max if u_max is None else u_max
+        q, l, u = self.vectors(theta0, theta_out, P_occ, P_pv, P_m, P_M, d, u_max)
         self._solver.update(q=q, l=l, u=u)
+        warm = self._last
         # Statuses are results here, not exceptions: the caller falls back on them.
         res = self._solver.solve(raise_error=False)
-        N = self.N
+        iters = int(res.info.iter)
         ok = res.info.status_val == _SOLVED and np.all(np.isfinite(res.x))
+        if not ok:
+            # A warm start from a far plan can stall ADMM: one retry from zero.
+            self.stats["retries"] += 1
+            self._solver.warm_start(x=np.zeros(2 * self.N), y=np.zeros(3 * self.N))
+            res = self._solver.solve(raise_error=False)
+            iters += int(res.info.iter)
+            ok = res.info.status_val == _SOLVED and np.all(np.isfinite(res.x))
+        self.stats["solves"] += 1
+        self.stats["iterations"].append(iters)
+        if not ok:
+            self.stats["not_solved"] += 1
+        if self.keep_hardest:
+            self._keep(iters, str(res.info.status), q, l, u, warm)
+        # What OSQP will warm-start the next solve from, whatever this one's status.
+        self._last = None if res.x is None or res.y is None else (np.array(res.x), np.array(res.y))
+        N = self.N
         if ok:
             x = res.x
             uW = x[:N] * 1000.0
@@ -188,6 +233,54 @@ class CentralQP:
             uW = np.full(N, np.nan)
             theta = np.full(N + 1, np.nan)
             obj = float("nan")
-        return QPResult(bool(ok), str(res.info.status), uW, theta, obj, int(res.info.iter),
+        return QPResult(bool(ok), str(res.info.status), uW, theta, obj, iters,
                         None if res.y is None else np.array(res.y))
+
+    def _keep(self, iters, status, q, l, u, warm):
+        if len(self.hardest) >= self.keep_hardest and iters <= self.hardest[-1][0]:
+            return
+        rec = {"q": q.copy(), "l": l.copy(), "u": u.copy(), "iterations": np.int64(iters),
+               "status": np.array(status)}
+        if warm is not None:
+            rec["x0"], rec["y0"] = warm
+        self.hardest.append((iters, rec))
+        self.hardest.sort(key=lambda r: -r[0])
+        del self.hardest[self.keep_hardest:]
+
+    def problem(self):
+        """(P, A) in OSQP's form, CSC (the constant part of every solve)."""
+        return self.P, self.A
+
+
+def save_hardest(qp, directory, prefix):
+    """Write ``qp.hardest`` as DIRECTORY/PREFIX_<rank>.npz (P, A as CSC arrays, q, l, u, the
+    warm start x0, y0 when there was one, the iterations and status of the run); returns the paths."""
+    from pathlib import Path
+
+    out = []
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    for rank, (_, rec) in enumerate(qp.hardest):
+        arrays = dict(rec)
+        for name, M in (("P", qp.P), ("A", qp.A)):
+            arrays[f"{name}_data"], arrays[f"{name}_indices"] = M.data, M.indices
+            arrays[f"{name}_indptr"], arrays[f"{name}_shape"] = M.indptr, np.array(M.shape)
+        path = d / f"{prefix}_{rank}.npz"
+        np.savez_compressed(path, **arrays)
+        out.append(path)
+    return out
+
+
+def load_qp(path):
+    """A QP written by :func:`save_hardest`: dict with P, A (CSC), q, l, u, x0, y0 (or None),
+    iterations, status."""
+    with np.load(path, allow_pickle=False) as z:
+        f = {k: z[k] for k in z.files}
+    qp = {k: f[k] for k in ("q", "l", "u")}
+    for name in ("P", "A"):
+        qp[name] = sp.csc_matrix((f[f"{name}_data"], f[f"{name}_indices"], f[f"{name}_indptr"]),
+                                 shape=tuple(f[f"{name}_shape"]))
+    qp["x0"], qp["y0"] = f.get("x0"), f.get("y0")
+    qp["iterations"], qp["status"] = int(f["iterations"]), str(f["status"])
+    return qp
 
