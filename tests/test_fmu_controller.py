@@ -393,6 +393,123 @@ def test_a_function_target_says_it_cannot_save_state(built, tmp_path):
     fmu.freeInstance()
 
 
+# ------------------------------------------------------------------ the protocol at the C ABI
+
+PROTOCOL_MODULE = textwrap.dedent('''
+    import numpy as np
+
+    class Custom:
+        """Saves only x; __setstate__ counts its calls."""
+
+        def __init__(self):
+            self.x = 0.0
+            self.cache = lambda: None  # cannot be pickled, left out by __getstate__
+            self.restored = 0
+
+        def __getstate__(self):
+            return {"x": self.x}
+
+        def __setstate__(self, state):
+            self.x = state["x"]
+            self.restored += 1
+
+        def exchange(self, t, u):
+            self.x += u[0]
+            return [self.x, float(self.restored)]
+
+    class Refuses:
+        pyctrl_checkpoint = False
+
+        def exchange(self, t, u):
+            return [0.0, 0.0]
+
+    class Unpicklable:
+        def __init__(self):
+            self.f = lambda: None
+
+        def exchange(self, t, u):
+            return [0.0, 0.0]
+
+    class Plain:
+        """No protocol methods: __dict__ is saved and refilled in place."""
+
+        def __init__(self):
+            self.hist = np.zeros(3)
+
+        def exchange(self, t, u):
+            self.hist = np.roll(self.hist, 1)
+            self.hist[0] = u[0]
+            return [float(self.hist.sum()), float(self.hist[2])]
+''')
+
+
+def test_state_protocol_at_the_c_abi(tmp_path, monkeypatch):
+    from pyctrl_fixtures.abi import load_libpyctrl
+
+    (tmp_path / "pyctrl_fmu_protocol.py").write_text(PROTOCOL_MODULE)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    lib = load_libpyctrl(_paths.libpyctrl_path())
+    lib.pyctrl_get_state.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_void_p), ctypes.POINTER(ctypes.c_size_t)]
+    lib.pyctrl_set_state.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t]
+    lib.pyctrl_state_free.argtypes = [ctypes.c_void_p]
+    err = lambda: lib.pyctrl_last_error().decode()  # noqa: E731
+    u, y = (ctypes.c_double * 1)(), (ctypes.c_double * 2)()
+
+    def new(name):
+        h = lib.pyctrl_new(f"pyctrl_fmu_protocol:{name}".encode(), b"", 1, 2)
+        assert h, err()
+        return h
+
+    def ex(h, value):
+        u[0] = value
+        assert lib.pyctrl_exchange(h, 0.0, u, 1, y, 2) == 0, err()
+        return list(y)
+
+    def save(h):
+        data, size = ctypes.c_void_p(), ctypes.c_size_t()
+        rc = lib.pyctrl_get_state(h, ctypes.byref(data), ctypes.byref(size))
+        return rc, data, size
+
+    for name in ("Custom", "Plain"):
+        h, other = new(name), new(name)
+        ex(h, 1.0)
+        ex(h, 2.0)
+        rc, data, size = save(h)
+        assert rc == 0 and size.value > 0, err()
+        after = [ex(h, 5.0), ex(h, 7.0)]
+        assert lib.pyctrl_set_state(h, data, size) == 0, err()
+        again = [ex(h, 5.0), ex(h, 7.0)]
+        assert lib.pyctrl_set_state(other, data, size) == 0, err()  # another handle, same target
+        there = [ex(other, 5.0), ex(other, 7.0)]
+        if name == "Custom":  # __setstate__ was called (y[1] counts it), the values are the same
+            assert [a[0] for a in after] == [a[0] for a in again] == [a[0] for a in there] == [8.0, 15.0]
+            assert again[0][1] == 1.0 and there[0][1] == 1.0
+        else:
+            assert after == again == there
+        assert lib.pyctrl_set_state(h, data, 3) != 0 and "not one pyctrl wrote" in err()
+        lib.pyctrl_state_free(data)
+        lib.pyctrl_free(h)
+        lib.pyctrl_free(other)
+
+    # A state of one class is refused by another, with both names.
+    a, b = new("Custom"), new("Plain")
+    rc, data, size = save(a)
+    assert lib.pyctrl_set_state(b, data, size) != 0
+    assert "of a pyctrl_fmu_protocol.Custom, not of this pyctrl_fmu_protocol.Plain" in err()
+    lib.pyctrl_state_free(data)
+    for name, text in (("Refuses", "sets pyctrl_checkpoint = False"), ("Unpicklable", "cannot be pickled")):
+        h = new(name)
+        rc, data, size = save(h)
+        assert rc != 0 and not data.value and text in err(), err()
+        assert f"controller 'pyctrl_fmu_protocol:{name}': cannot save its state" in err()
+        assert "Traceback" not in err()  # the protocol's own errors are one line
+        lib.pyctrl_free(h)
+    lib.pyctrl_free(a)
+    lib.pyctrl_free(b)
+    rc, data, size = save(None)
+    assert rc != 0 and "not a live controller" in err()
+
+
 # ------------------------------------------------------------------ errors
 
 def test_an_exception_is_logged_with_target_time_and_traceback(built, tmp_path):
