@@ -109,8 +109,10 @@ def test_signal_stops_pyctrl_sim_with_a_looping_controller(tmp_path):
 def test_second_signal_stops_pyctrl_sim_hard(tmp_path):
     """The controller swallows KeyboardInterrupt: the second signal ends the run, keeping the rows."""
     out, marker = tmp_path / "r.mat", tmp_path / "stubborn"
+    # pyctrl-sim counts a signal within 0.2 s of the first as the same one (the terminal and the supervisor
+    # both deliver it); a loaded machine can delay the first by a few tenths, so the second comes 2 s later.
     rc, err, took = _signalled(_args(out, M + "IgnoresInterrupt", {"marker": str(marker)}), marker,
-                               [signal.SIGINT, signal.SIGINT], tmp_path)
+                               [signal.SIGINT, signal.SIGINT], tmp_path, gap=2.0)
     assert rc == 130 and took < BOUND, err
     assert "stopped hard on a second signal, during the exchange at t=3600 s" in err
     assert _mat_times(out) == KEPT
