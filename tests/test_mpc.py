@@ -171,18 +171,33 @@ def test_market_mpc_plans_clears_and_holds(tmp_path):
     assert len(c.rounds) == 2 and c.stats == {"plans": 2, "fallbacks": 0}
 
 
-@pytest.mark.parametrize("osqp, T0, status", [(None, 40.0, "infeasible"), ({"max_iter": 1}, 56.0, "maximum")])
-def test_fallback_to_reference_hysteresis(tmp_path, caplog, osqp, T0, status):
+def test_fallback_to_reference_hysteresis(tmp_path, caplog):
     d, start, *_ = scenario(tmp_path, n=5)
-    c = MarketMPC(scenario=str(d), N=48, osqp=osqp)
+    c = MarketMPC(scenario=str(d), N=48, osqp={"max_iter": 1}, a=-0.001, c=2e-5)
     ref = Reference(n_dwellings=5)
-    T = T0 + np.array([0.0, 0.5, 1.0, 13.5, 14.5])
+    T = 56.0 + np.array([0.0, 0.5, 1.0, 13.5, 14.5])
     with caplog.at_level(logging.WARNING, logger="pyctrl.mpc"):
         for k in range(3):
             u = pack_measurements(5, time=start + 60 * k, T_top=T - 0.7 * k)
             assert list(c.exchange(start + 60 * k, u)) == list(ref.exchange(start + 60 * k, u))
     assert c.stats["fallbacks"] == 1 and c.fallback
-    assert any("no plan" in m and status in m for m in caplog.messages), caplog.messages
+    assert any("no plan" in m and "maximum" in m for m in caplog.messages), caplog.messages
+
+
+def test_theta0_below_the_band_relaxes_instead_of_failing(tmp_path):
+    """A theta_0 the model cannot bring back to T_min in one step gives a plan that climbs as
+    fast as the model allows (every bound met from the step it can be met), not a fallback."""
+    d, start, *_ = scenario(tmp_path, n=5)
+    c = MarketMPC(scenario=str(d), N=48, a=-0.001, c=5e-5)
+    T = np.full(5, 50.0)
+    c.exchange(start, pack_measurements(5, time=start, T_top=T))
+    assert c.stats["fallbacks"] == 0 and c.plan.ok and c.plan.relaxed
+    th = c.plan.theta
+    back = int(np.argmax(th >= 52.0 - 1e-3))
+    assert th[1] < 52.0 and 1 < back < 48
+    np.testing.assert_allclose(c.plan.u[:back - 1], 6000.0, atol=10.0)  # full power until back
+    assert np.all(th[back:] >= 52.0 - 1e-3)
+    assert c.diagnostics()["relaxed_plans"] == 1
 
 
 def test_identification_from_logged_measurements():

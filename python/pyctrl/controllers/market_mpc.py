@@ -18,9 +18,10 @@ refuses (:meth:`pyctrl.market.DeviceAgent.react`).  Re-clearing the market
 every 60 s was not chosen because it re-ranks the tanks as they heat and
 would switch heat pumps on and off every minute.
 
-If OSQP does not report "solved" (infeasible: theta_0 so far below T_min
-that the constraint (8) cannot hold at step 1; or the iteration limit, which
-at max_iter 20000 was not reached in any run of the case study), a warning
+If OSQP does not report "solved" (the iteration limit, which at max_iter
+20000 was not reached in any run of the case study; infeasibility no longer
+occurs: a theta_0 below T_min relaxes the bounds to the reachable trajectory,
+see pyctrl.mpc.qp), or theta_0 is not finite, a warning
 is logged on the ``pyctrl.mpc`` logger and the period is run by the
 reference hysteresis (53-55 degC on each top temperature, the rule of
 :class:`~pyctrl.controllers.reference.Reference`), which runs in the
@@ -219,7 +220,7 @@ class MarketMPC(DHWController):
         self._d = {"plans": 0, "fallbacks": 0, "iterations": [], "bias": [], "bias_model": [],
                    "cleared_wh": 0.0, "delivered_wh": 0.0, "p_assumed": [], "p_measured": [],
                    "upper_binds": 0, "lower_binds": 0, "theta_pred_max": -math.inf,
-                   "T_top_max": -math.inf, "ratio": []}
+                   "T_top_max": -math.inf, "ratio": [], "relaxed": 0}
         self._hash = hashlib.sha256()
         self._open = None   # the period being delivered: plan time, duration, cleared W, theta etc.
 
@@ -300,6 +301,7 @@ class MarketMPC(DHWController):
             d["T_top_max"] = max(d["T_top_max"], float(np.nanmax(T)))
             if plan is not None:
                 d["iterations"].append(plan.iterations)
+                d["relaxed"] += plan.relaxed
         if plan is None or not plan.ok:
             self.stats["fallbacks"] += 1
             if window:
@@ -342,7 +344,9 @@ class MarketMPC(DHWController):
     def diagnostics(self):
         """What the run layer records in metrics.json, over the plans at or after ``report_from``.
 
-        Keys: plans, fallbacks; qp_iterations_median/p95/max/mean; bias_mean_k,
+        Keys: plans, fallbacks; qp_iterations_median/p95/max/mean, qp_retries
+        (cold restarts, whole run), relaxed_plans (plans whose comfort bounds
+        were relaxed to the reachable trajectory, pyctrl.mpc.qp); bias_mean_k,
         bias_std_k, bias_n (theta_0 of a plan minus theta_1 of the plan before,
         K per 900 s step); bias_model_mean_k/_std_k (the same with the power
         actually delivered in the model: the model's own error, without the
@@ -368,7 +372,7 @@ class MarketMPC(DHWController):
             "plans": d["plans"], "fallbacks": d["fallbacks"],
             "qp_iterations_median": stat(it, np.median), "qp_iterations_p95": stat(it, lambda x: np.percentile(x, 95)),
             "qp_iterations_max": stat(it, np.max), "qp_iterations_mean": stat(it, np.mean),
-            "qp_retries": self.qp.stats["retries"],
+            "qp_retries": self.qp.stats["retries"], "relaxed_plans": int(d["relaxed"]),
             "bias_mean_k": stat(bias, np.mean), "bias_std_k": stat(bias, np.std), "bias_n": int(len(bias)),
             "bias_model_mean_k": stat(bm, np.mean), "bias_model_std_k": stat(bm, np.std),
             "cleared_kwh": d["cleared_wh"] / 1000.0, "delivered_kwh": d["delivered_wh"] / 1000.0,

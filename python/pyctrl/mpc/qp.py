@@ -34,12 +34,24 @@ before it is reported as failed.  :attr:`CentralQP.stats` counts solves,
 failures, retries and iterations; ``keep_hardest=K`` keeps the K solves with
 the most iterations (their q, l, u and warm start), which
 :func:`save_hardest` writes as test fixtures and :func:`load_qp` reads.
+
+A QP is infeasible when theta_0 lies so far below T_m (or above T_M) that no
+admissible u brings theta_1 back into the band: with the identified c the
+33 heat pumps raise the mean top temperature by about 0.3 K per step, so a
+theta_0 of 51.4 degC cannot reach 52 degC at step 1.  The paper leaves
+theta_0 unbounded for that reason but not theta_1.  Here (not in the paper)
+the bounds (8) of each step are relaxed to the nearest the model can reach:
+T_m,i = min(T_m, theta_i with u at its upper bounds), T_M,i = max(T_M,
+theta_i with u at its lower bounds).  The plan then returns to the band as
+fast as the model allows; inside the band nothing changes.  Such plans are
+counted (``stats["relaxed"]``, :attr:`QPResult.relaxed`).
 """
 from dataclasses import dataclass
 
 import numpy as np
 import osqp
 import scipy.sparse as sp
+from scipy.signal import lfilter
 
 from ..errors import SettingsError
 from .model import AggregatedModel
@@ -63,6 +75,7 @@ class QPResult:
     objective: float      #: value of (9) in W^2 (without the constant), NaN when not ok
     iterations: int
     y: np.ndarray         #: the dual variables (for KKT checks)
+    relaxed: bool = False  #: the comfort bounds were relaxed to the reachable trajectory
 
 
 class CentralQP:
@@ -138,7 +151,8 @@ class CentralQP:
         opts = dict(DEFAULT_SETTINGS)
         opts.update(settings or {})
         self.settings = opts
-        self.stats = {"solves": 0, "not_solved": 0, "retries": 0, "iterations": []}
+        self.stats = {"solves": 0, "not_solved": 0, "retries": 0, "relaxed": 0, "iterations": []}
+        self.relaxed = False
         self.keep_hardest = int(keep_hardest)
         self.hardest = []   # (iterations, dict of arrays), most iterations first
         self._last = None   # (x, y) of the last solve: the warm start of the next
@@ -174,9 +188,33 @@ class CentralQP:
         self._u[:N] = self._rhs
         self._l[N] = P_m / 1000.0
         self._u[N] = P_M / 1000.0
-        self._u[N + 1:2 * N] = (self.u_max if u_max is None else u_max) / 1000.0
+        umax = self.u_max if u_max is None else u_max
+        self._u[N + 1:2 * N] = umax / 1000.0
+        self._relax(theta0, theta_out, d, P_m, P_M, umax)
         self._q[:N] = (np.asarray(P_occ) - np.asarray(P_pv)) * (2.0 / 1000.0) + self.W / 1000.0
         return self._q, self._l, self._u
+
+    #: K inside the reachable trajectory, so that a relaxed bound stays strictly feasible.
+    RELAX_MARGIN = 1e-4
+
+    def _reach(self, theta0, theta_out, d, u0, ui):
+        """theta_1..theta_N of the model with u_0 = u0 and u_i = ui (W), as one linear filter."""
+        m = self.model
+        x = -m.a * np.asarray(theta_out, float) + m.c * np.r_[u0, np.full(self.N - 1, ui)]
+        if d is not None and m.e != 0.0:
+            x = x + m.e * np.asarray(d, float)
+        y, _ = lfilter([1.0], [1.0, -(1.0 + m.a)], x, zi=[(1.0 + m.a) * theta0])
+        return y
+
+    def _relax(self, theta0, theta_out, d, P_m, P_M, umax):
+        N, s, tc = self.N, self._s, self._theta_c
+        hi = self._reach(theta0, theta_out, d, P_M, umax)
+        lo = self._reach(theta0, theta_out, d, P_m, 0.0)
+        T_lo = np.minimum(self.T_m, hi - self.RELAX_MARGIN)
+        T_hi = np.maximum(self.T_M, lo + self.RELAX_MARGIN)
+        self.relaxed = bool(np.any(T_lo < self.T_m) or np.any(T_hi > self.T_M))
+        self._l[2 * N:] = s * (T_lo - tc)
+        self._u[2 * N:] = s * (T_hi - tc)
 
     def solve(self, theta0, theta_out, P_occ, P_pv, P_m=0.0, P_M=None, d=None, u_max=None):
         """Solve for one step.
@@ -215,6 +253,7 @@ class CentralQP:
             iters += int(res.info.iter)
             ok = res.info.status_val == _SOLVED and np.all(np.isfinite(res.x))
         self.stats["solves"] += 1
+        self.stats["relaxed"] += self.relaxed
         self.stats["iterations"].append(iters)
         if not ok:
             self.stats["not_solved"] += 1
@@ -234,7 +273,7 @@ class CentralQP:
             theta = np.full(N + 1, np.nan)
             obj = float("nan")
         return QPResult(bool(ok), str(res.info.status), uW, theta, obj, iters,
-                        None if res.y is None else np.array(res.y))
+                        None if res.y is None else np.array(res.y), self.relaxed)
 
     def _keep(self, iters, status, q, l, u, warm):
         if len(self.hardest) >= self.keep_hardest and iters <= self.hardest[-1][0]:
