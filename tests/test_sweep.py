@@ -18,6 +18,8 @@ except Exception as e:  # pragma: no cover - only without a build
     pytest.skip(f"the neighbourhood plant is not built: {e}", allow_module_level=True)
 
 DAY = "2011-03-18:2011-03-19"
+# Seed 5: a new seed's scenario sizes its PV on the plant (cached); tests/test_scenario.py
+# sizes seed 5 too.
 CASES = [
     Case("Reference", "Reference", None, "reference", {}),
     Case("VGrid_var", "VGrid_var dT=4", 4, "vgrid_var", {"delta_T": 4}),
@@ -29,7 +31,7 @@ CASES = [
 @pytest.fixture(scope="module")
 def swept(tmp_path_factory):
     out = tmp_path_factory.mktemp("sweep")
-    rows = sweep.execute(CASES, [DAY], out, seed=3, workers=2, progress=False)
+    rows = sweep.execute(CASES, [DAY], out, seed=5, workers=2, progress=False)
     sweep.write_summary(rows, out)
     return out, rows
 
@@ -38,7 +40,7 @@ def test_every_run_has_metrics_settings_and_series(swept):
     out, rows = swept
     assert [r["label"] for r in rows] == [c.label for c in CASES]
     for case, row in zip(CASES, rows):
-        d = sweep.run_dir(out, DAY, case, seed=3)
+        d = sweep.run_dir(out, DAY, case, seed=5)
         if case.label == "Broken":
             continue
         assert row["status"] == "ok", row["status"]
@@ -46,7 +48,7 @@ def test_every_run_has_metrics_settings_and_series(swept):
         record = json.loads((d / "run.json").read_text())
         assert (d / "timeseries.npz").is_file()
         assert (d.parent / case.slug).resolve() == d.resolve()  # the stable name scripts use
-        assert record["seed"] == 3 and record["period"] == DAY
+        assert record["seed"] == 5 and record["period"] == DAY
         for k, v in case.settings.items():
             assert record["settings"][k] == v  # the exact settings that reproduce it
         assert metrics["consumption_kwh"] > 0 and metrics["max_voltage_v"] > 230
@@ -56,8 +58,8 @@ def test_a_failing_run_is_reported_and_does_not_lose_the_others(swept):
     out, rows = swept
     broken = rows[-1]
     assert "broken on purpose" in broken["status"]
-    err = json.loads((sweep.run_dir(out, DAY, CASES[-1], seed=3) / "error.json").read_text())
-    assert "broken on purpose" in err["error"] and err["seed"] == 3
+    err = json.loads((sweep.run_dir(out, DAY, CASES[-1], seed=5) / "error.json").read_text())
+    assert "broken on purpose" in err["error"] and err["seed"] == 5
     assert all(r["status"] == "ok" for r in rows[:-1])
 
 
@@ -88,9 +90,9 @@ def test_summary_files(swept):
 
 def test_resume_does_not_redo_completed_runs(swept):
     out, rows = swept
-    ok_dirs = [sweep.run_dir(out, DAY, c, seed=3) for c in CASES[:-1]]
+    ok_dirs = [sweep.run_dir(out, DAY, c, seed=5) for c in CASES[:-1]]
     stamps = [os.stat(d / "metrics.json").st_mtime_ns for d in ok_dirs]
-    again = sweep.execute(CASES[:-1], [DAY], out, seed=3, workers=1, progress=False)
+    again = sweep.execute(CASES[:-1], [DAY], out, seed=5, workers=1, progress=False)
     assert [os.stat(d / "metrics.json").st_mtime_ns for d in ok_dirs] == stamps
     assert [r["consumption_kwh"] for r in again] == [r["consumption_kwh"] for r in rows[:-1]]
 
@@ -102,7 +104,7 @@ def test_dask_local_cluster_gives_the_same_results_and_keeps_a_crash_to_its_run(
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as cluster:
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
-        got = sweep.execute(CASES[:2] + [segfault], [DAY], tmp_path, seed=3, dask=cluster.scheduler_address,
+        got = sweep.execute(CASES[:2] + [segfault], [DAY], tmp_path, seed=5, dask=cluster.scheduler_address,
                             progress=False)
     for a, b in zip(got, rows[:2]):
         assert a["status"] == "ok"

@@ -2,8 +2,11 @@
 """The neighbourhood run and sweep layer under faults (issue 12): one test per defect.
 
 Runs are one simulated day of the real plant; every sweep starts from a scenario made once
-for the module and copied into its output folder, so that only the runs cost time.  The
-misbehaving controllers are in tests/fixtures/pyctrl_fixtures/sweep_faults.py.
+for the module and copied into its output folder, so that only the runs cost time.  Making a
+scenario of a new seed or weather year sizes its PV on the plant (a minute of CPU,
+pyctrl.neighborhood.sizing, cached): every scenario here is of seed 5 and the synthetic
+year's values, which tests/test_scenario.py sizes too, so the cache serves both.  The misbehaving controllers are
+in tests/fixtures/pyctrl_fixtures/sweep_faults.py.
 """
 import json
 import os
@@ -29,6 +32,7 @@ except Exception as e:  # pragma: no cover - only without a build
     pytest.skip(f"the neighbourhood plant is not built: {e}", allow_module_level=True)
 
 DAY = "2011-03-18:2011-03-19"
+SEED = 5
 FAULTS = "pyctrl_fixtures.sweep_faults"
 REF = Case("Reference", "Reference", None, "reference", {})
 #: Generous bound for a process to go away after it was told to; not a speed assertion.
@@ -40,12 +44,12 @@ def fault(name, **settings):
 
 
 @pytest.fixture(scope="module")
-def scenario_seed0(tmp_path_factory):
+def scenario(tmp_path_factory):
     parent = tmp_path_factory.mktemp("scenarios")
-    return nbh_run.ensure_scenario(DAY, 0, parent)
+    return nbh_run.ensure_scenario(DAY, SEED, parent)
 
 
-def primed(out, scenario, seed=0, weather=None):
+def primed(out, scenario, seed=SEED, weather=None):
     """``out`` with the module's scenario where a sweep looks for it (saves making it again)."""
     dest = Path(out) / "scenarios" / nbh_run._slug(DAY, seed, weather)
     dest.parent.mkdir(parents=True, exist_ok=True)
@@ -58,7 +62,8 @@ def start_sweep(out, strategies, pid_file, *extra):
     fault at their first exchange and write their pid to ``pid_file``."""
     env = dict(os.environ, SWEEP_FAULTS_AT_HOUR="0", SWEEP_FAULTS_PID_FILE=str(pid_file))
     return subprocess.Popen([sys.executable, "-m", "pyctrl.cli", "neighborhood", "sweep", "--periods", DAY,
-                             "--strategies", strategies, "--no-progress", "--output", str(out), *extra],
+                             "--strategies", strategies, "--seed", str(SEED), "--no-progress", "--output", str(out),
+                             *extra],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
 
 
@@ -88,10 +93,10 @@ def read_pid(path):
 # --------------------------------------------------------------------------- crashes
 
 @pytest.fixture(scope="module")
-def crashed(tmp_path_factory, scenario_seed0):
-    out = primed(tmp_path_factory.mktemp("crash"), scenario_seed0)
+def crashed(tmp_path_factory, scenario):
+    out = primed(tmp_path_factory.mktemp("crash"), scenario)
     cases = [REF, fault("Segfault", at_hour=2), fault("KillSelf", at_hour=2), fault("ExitZero", at_hour=2)]
-    rows = sweep.execute(cases, [DAY], out, workers=2, progress=False)
+    rows = sweep.execute(cases, [DAY], out, workers=2, seed=SEED, progress=False)
     return out, {r["label"]: r for r in rows}
 
 
@@ -123,22 +128,23 @@ def test_crashed_runs_are_retried_and_the_finished_one_reused(crashed):
     out, rows = crashed
     stamp = os.stat(Path(rows["Reference"]["dir"]) / "run.json").st_mtime_ns
     again = {r["label"]: r for r in sweep.execute([REF, fault("ExitZero", at_hour=2)], [DAY], out,
-                                                  workers=1, progress=False)}
+                                                  seed=SEED, workers=1, progress=False)}
     assert os.stat(Path(rows["Reference"]["dir"]) / "run.json").st_mtime_ns == stamp
     assert again["Reference"]["note"] == ""
     assert again["ExitZero"]["note"].startswith("retried: the previous attempt failed")
 
 
-def test_a_hung_controller_is_ended_by_the_run_timeout(tmp_path, scenario_seed0):
-    out = primed(tmp_path, scenario_seed0)
-    rows = sweep.execute([fault("Hang", at_hour=0)], [DAY], out, workers=1, progress=False, run_timeout=3)
+def test_a_hung_controller_is_ended_by_the_run_timeout(tmp_path, scenario):
+    out = primed(tmp_path, scenario)
+    rows = sweep.execute([fault("Hang", at_hour=0)], [DAY], out, seed=SEED, workers=1, progress=False,
+                         run_timeout=3)
     assert "timed out: killed after 3 s (--run-timeout) during the exchange at t=" in rows[0]["status"]
     err = json.loads((Path(rows[0]["dir"]) / "error.json").read_text())
     assert err["timeout_s"] == 3 and err["when"].startswith("during the exchange at t=")
 
 
-def test_a_worker_killed_from_outside_fails_its_run_and_the_run_alongside_finishes(tmp_path, scenario_seed0):
-    out = primed(tmp_path / "out", scenario_seed0)
+def test_a_worker_killed_from_outside_fails_its_run_and_the_run_alongside_finishes(tmp_path, scenario):
+    out = primed(tmp_path / "out", scenario)
     pid_file = tmp_path / "hang.pid"
     proc = start_sweep(out, f"reference,{FAULTS}:Hang", pid_file, "--workers", "2")
     try:
@@ -156,8 +162,8 @@ def test_a_worker_killed_from_outside_fails_its_run_and_the_run_alongside_finish
 
 # --------------------------------------------------------------------------- the sweep's own process
 
-def test_kill_9_of_the_sweep_ends_its_workers(tmp_path, scenario_seed0):
-    out = primed(tmp_path / "out", scenario_seed0)
+def test_kill_9_of_the_sweep_ends_its_workers(tmp_path, scenario):
+    out = primed(tmp_path / "out", scenario)
     pid_file = tmp_path / "hang.pid"
     proc = start_sweep(out, f"{FAULTS}:Hang", pid_file)
     try:
@@ -173,14 +179,14 @@ def test_kill_9_of_the_sweep_ends_its_workers(tmp_path, scenario_seed0):
 
 
 def test_a_second_sweep_on_one_folder_is_refused_and_sigterm_stops_the_first_with_a_summary(
-        tmp_path, scenario_seed0, capsys):
-    out = primed(tmp_path / "out", scenario_seed0)
+        tmp_path, scenario, capsys):
+    out = primed(tmp_path / "out", scenario)
     pid_file = tmp_path / "hang.pid"
     first = start_sweep(out, f"reference,{FAULTS}:Hang", pid_file, "--workers", "2")
     try:
         wait_for(pid_file.exists, "the hung controller to start", first)
-        assert main(["neighborhood", "sweep", "--periods", DAY, "--strategies", "reference", "--no-progress",
-                     "--output", str(out)]) == 2
+        assert main(["neighborhood", "sweep", "--periods", DAY, "--strategies", "reference", "--seed", str(SEED),
+                     "--no-progress", "--output", str(out)]) == 2
         err = capsys.readouterr().err
         assert "in use by another sweep" in err and f"pid {first.pid}" in err
         wait_for(lambda: list(out.glob("*/Reference-*/run.json")), "the reference run to finish")
@@ -197,8 +203,8 @@ def test_a_second_sweep_on_one_folder_is_refused_and_sigterm_stops_the_first_wit
     wait_for(lambda: not alive(worker), "the hung worker to be ended")
 
 
-def test_sigint_during_a_sweep_exits_130_and_keeps_the_finished_runs(tmp_path, scenario_seed0):
-    out = primed(tmp_path / "out", scenario_seed0)
+def test_sigint_during_a_sweep_exits_130_and_keeps_the_finished_runs(tmp_path, scenario):
+    out = primed(tmp_path / "out", scenario)
     pid_file = tmp_path / "hang.pid"
     proc = start_sweep(out, f"{FAULTS}:Hang", pid_file)
     try:
@@ -237,42 +243,70 @@ with _Stop() as stop:
     wait_for(lambda: not alive(read_pid(tmp_path / "child")), "the worker to be killed")
 
 
-def test_a_stale_lock_of_a_dead_sweep_does_not_block(tmp_path, scenario_seed0):
-    out = primed(tmp_path, scenario_seed0)
+def test_a_stale_lock_of_a_dead_sweep_does_not_block(tmp_path, scenario):
+    out = primed(tmp_path, scenario)
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
     (out / sweep.LOCK_NAME).write_text(f"{dead.pid} 2026-01-01T00:00:00\n")
-    rows = sweep.execute([REF], [DAY], out, workers=1, progress=False)
+    rows = sweep.execute([REF], [DAY], out, workers=1, seed=SEED, progress=False)
     assert rows[0]["status"] == "ok"
 
 
 # --------------------------------------------------------------------------- identity and reuse
 
 @pytest.fixture(scope="module")
-def reference_run(tmp_path_factory, scenario_seed0):
-    out = primed(tmp_path_factory.mktemp("ref"), scenario_seed0)
-    rows = sweep.execute([REF], [DAY], out, workers=1, progress=False)
+def reference_run(tmp_path_factory, scenario):
+    out = primed(tmp_path_factory.mktemp("ref"), scenario)
+    rows = sweep.execute([REF], [DAY], out, workers=1, seed=SEED, progress=False)
     assert rows[0]["status"] == "ok"
     return out, rows[0]
 
 
 def test_a_run_of_another_seed_is_not_reused(reference_run):
+    # The reuse decision itself: running seed 6 would first size a new scenario's PV on the
+    # plant (a minute of CPU); the weather test below goes through a whole sweep.
     out, first = reference_run
-    rows = sweep.execute([REF], [DAY], out, seed=1, workers=1, progress=False)
-    assert rows[0]["dir"] != first["dir"] and rows[0]["note"] == "new run: seed 0 -> 1"
-    assert rows[0]["household_kwh"] != first["household_kwh"]  # other occupants
+    assert sweep.completed_row(REF, DAY, out, seed=SEED)["consumption_kwh"] == first["consumption_kwh"]
+    assert sweep.completed_row(REF, DAY, out, seed=SEED + 1) is None
+    other = sweep.run_dir(out, DAY, REF, seed=SEED + 1)
+    assert other != Path(first["dir"]) and other.parent == Path(first["dir"]).parent
+    identity = sweep.run_identity(REF, DAY, SEED + 1)
+    assert sweep._why_redone(other, "not run yet", identity) == f"new run: seed {SEED} -> {SEED + 1}"
+
+
+def _write_epw(path, table, comment):
+    """An hourly EPW of ``table`` (a pyctrl.weather.Weather year) with ``comment`` in its header."""
+    days = (31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31)
+    lines = [f"LOCATION,Test,,,pyctrl,000000,{table.latitude!r},{table.longitude!r},{table.time_zone!r},100.0",
+             "DESIGN CONDITIONS,0", "TYPICAL/EXTREME PERIODS,0", "GROUND TEMPERATURES,0",
+             "HOLIDAYS/DAYLIGHT SAVINGS,No,0,0,0", f"COMMENTS 1,{comment}", "COMMENTS 2,",
+             "DATA PERIODS,1,1,Data,Sunday,1/ 1,12/31"]
+    k = 0
+    for month, n in enumerate(days, start=1):
+        for day in range(1, n + 1):
+            for hour in range(1, 25):
+                lines.append(f"2011,{month},{day},{hour},0,?9?9,{float(table.T_dry[k])!r},0.0,80,101325,0,0,300,"
+                             f"{float(table.ghi[k])!r},{float(table.dni[k])!r},{float(table.dhi[k])!r},0,0,0,0,180,"
+                             f"{float(table.wind[k])!r}")
+                k += 1
+    path.write_text("\n".join(lines) + "\n", encoding="latin-1")
 
 
 def test_a_weather_file_whose_content_changed_is_not_reused(tmp_path):
-    weather = pytest.importorskip("pyctrl.weather")
-    w = tmp_path / "weather.mos"
-    weather.write_mos(w, weather.synthetic(seed=1))
-    a = sweep.execute([REF], [DAY], tmp_path / "out", weather=w, workers=1, progress=False)[0]
-    weather.write_mos(w, weather.synthetic(seed=2))  # same path, other content
-    b = sweep.execute([REF], [DAY], tmp_path / "out", weather=w, workers=1, progress=False)[0]
+    # The synthetic year as an EPW: its values are the synthetic year's, so the PV sizing's
+    # cache (keyed on the values as read) serves it; the run key follows the file's bytes.
+    from pyctrl.neighborhood._weather import synthetic_table
+
+    w = tmp_path / "weather.epw"
+    _write_epw(w, synthetic_table(), "first version")
+    a = sweep.execute([REF], [DAY], tmp_path / "out", weather=w, seed=SEED, workers=1, progress=False)[0]
+    first_id = nbh_run.weather_id(w)
+    _write_epw(w, synthetic_table(), "second version")  # same path, other content
+    b = sweep.execute([REF], [DAY], tmp_path / "out", weather=w, seed=SEED, workers=1, progress=False)[0]
     assert a["status"] == b["status"] == "ok"
-    assert a["dir"] != b["dir"] and b["note"].startswith("new run: weather sha256:")
-    assert a["pv_produced_kwh"] != b["pv_produced_kwh"]
+    assert a["dir"] != b["dir"] and b["note"].startswith(f"new run: weather {first_id[:15]}... -> sha256:")
+    record = json.loads((Path(b["dir"]) / "run.json").read_text())
+    assert record["identity"]["weather"] == nbh_run.weather_id(w) != first_id
 
 
 @pytest.mark.parametrize("damage", ["truncated npz", "empty metrics", "no run.json", "foreign run.json"])
@@ -293,7 +327,7 @@ def test_a_damaged_run_is_redone_and_the_summary_says_why(reference_run, damage)
         record = json.loads((d / "run.json").read_text())
         (d / "run.json").write_text(json.dumps(dict(record, key="0123456789ab")))
         why = "run.json is of another run"
-    rows = sweep.execute([REF], [DAY], out, workers=1, progress=False)
+    rows = sweep.execute([REF], [DAY], out, workers=1, seed=SEED, progress=False)
     assert rows[0]["status"] == "ok" and rows[0]["note"].startswith(f"redone: {why}")
     assert rows[0]["consumption_kwh"] == first["consumption_kwh"]
     assert nbh_run.check_run(d, first["key"])[0] == ""
@@ -301,23 +335,23 @@ def test_a_damaged_run_is_redone_and_the_summary_says_why(reference_run, damage)
     assert why in (out / "summary.md").read_text()
 
 
-def test_a_stale_error_json_is_removed_when_the_retry_succeeds(tmp_path, scenario_seed0):
-    out = primed(tmp_path, scenario_seed0)
-    d = sweep.run_dir(out, DAY, REF)
+def test_a_stale_error_json_is_removed_when_the_retry_succeeds(tmp_path, scenario):
+    out = primed(tmp_path, scenario)
+    d = sweep.run_dir(out, DAY, REF, seed=SEED)
     d.mkdir(parents=True)
     (d / "error.json").write_text(json.dumps({"error": "an earlier attempt failed"}))
-    rows = sweep.execute([REF], [DAY], out, workers=1, progress=False)
+    rows = sweep.execute([REF], [DAY], out, workers=1, seed=SEED, progress=False)
     assert rows[0]["status"] == "ok" and "an earlier attempt failed" in rows[0]["note"]
     assert not (d / "error.json").exists()
 
 
 def test_same_label_strategies_get_their_own_folders_and_the_builtin_reference_is_the_norm(
-        tmp_path, scenario_seed0):
+        tmp_path, scenario):
     cases = sweep.select_cases(f"reference,{FAULTS}:Reference")
     assert [c.label for c in cases] == ["Reference", f"{FAULTS}:Reference"]
     assert [c.is_reference for c in cases] == [True, False]
-    out = primed(tmp_path, scenario_seed0)
-    rows = sweep.execute(cases, [DAY], out, workers=2, progress=False)
+    out = primed(tmp_path, scenario)
+    rows = sweep.execute(cases, [DAY], out, workers=2, seed=SEED, progress=False)
     assert rows[0]["dir"] != rows[1]["dir"]
     assert rows[0]["x"] == 0.0 and rows[0]["y"] == 0.0  # the built-in one is the norm
     assert rows[1]["x"] != 0.0  # the user's Reference, which keeps its tanks hotter, is measured against it
@@ -381,13 +415,13 @@ def test_run_with_an_unknown_strategy_or_setting_is_exit_2_before_the_scenario(t
     assert not (tmp_path / "a" / "scenario").exists() and not (tmp_path / "b" / "scenario").exists()
 
 
-def test_run_with_a_scenario_folder_of_another_seed_is_refused(tmp_path, scenario_seed0, capsys):
-    before = sorted(p.name for p in scenario_seed0.iterdir())
+def test_run_with_a_scenario_folder_of_another_seed_is_refused(tmp_path, scenario, capsys):
+    before = sorted(p.name for p in scenario.iterdir())
     assert main(["neighborhood", "run", "--strategy", "reference", "--period", DAY, "--seed", "7",
-                 "--scenario", str(scenario_seed0), "-o", str(tmp_path / "r")]) == 2
+                 "--scenario", str(scenario), "-o", str(tmp_path / "r")]) == 2
     err = capsys.readouterr().err
-    assert "seed 0" in err and "seed 7" in err
-    assert sorted(p.name for p in scenario_seed0.iterdir()) == before  # nothing made inside it
+    assert f"seed {SEED}" in err and "seed 7" in err
+    assert sorted(p.name for p in scenario.iterdir()) == before  # nothing made inside it
 
 
 def test_plot_day_on_a_corrupt_or_missing_npz_is_a_clear_error(reference_run, tmp_path, capsys):
