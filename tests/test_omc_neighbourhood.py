@@ -1,0 +1,303 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""The neighbourhood in OpenModelica (PyCtrl.Examples.Neighbourhood.CaseStudy) agrees with the C plant.
+
+Both plants run the same scenario folder (winter, seed 0, synthetic weather) over the first
+``WINDOW_H`` hours of the winter period (``PYCTRL_NBH_OMC_HOURS``, default 12) at a relative
+tolerance of 1e-6, each with the same Python controller called every 60 s:
+
+- under the reference hysteresis and under MarketMPC (its perfect predictions from the
+  scenario folder), and under the reference with the inverters' trip voltage lowered to
+  ``V_TRIP_LOW`` on both sides, so that trips and curtailment happen in winter too;
+- the DHW commands are identical at every sample, except where an event that the two
+  solvers' tolerance can move by one sample (a tank crossing 53 or 55 degC within a few
+  millikelvin of a sample) switched one sample earlier or later: such shifts are counted,
+  printed and bounded (``MAX_SHIFTED``), and anything else fails;
+- the metrics (consumption, curtailment, ohmic losses, trips) agree within 1 %;
+- the tank top temperatures agree to ``T_TOL`` K.
+
+Without simulating again: the measurement vector ``con.u`` is, row by row, the result's
+variables named by :func:`pyctrl.neighborhood.interface.measurement_names`, in that order; the
+record ``par`` has every C parameter with its default and unit; every per-dwelling C state is a
+state of the twin.  A missing scenario folder stops the twin with a line naming it.
+
+One compile is shared by every test (cached by pyctrl.neighborhood.modelica_plant.build, keyed
+by the sources); every run reuses the executable with -overrideFile.  Without omc the tests
+skip, unless PYCTRL_REQUIRE_OPENMODELICA=1 (CI), then they fail.
+"""
+import json
+import os
+import subprocess
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pyctrl import _omc
+from pyctrl.neighborhood import interface
+
+pytestmark = pytest.mark.openmodelica
+
+WINDOW_H = float(os.environ.get("PYCTRL_NBH_OMC_HOURS", "12"))
+RTOL = 1e-6
+METRICS = ("consumption_kwh", "pv_curtailed_kwh", "ohmic_loss_kwh", "inverter_trips")
+METRIC_REL = 0.01
+#: kWh or trips below which a metric counts as zero on both sides
+METRIC_FLOOR = 1e-6
+#: one-sample shifts of a switching, at most this fraction of the switchings
+MAX_SHIFTED = 0.02
+T_TOL = 0.05          # K, tank tops
+V_TRIP_LOW = 246.0    # V: the winter window's highest voltages are 246-250 V
+N = interface.N_DWELLINGS
+
+CASES = {
+    "reference": ("reference", {}, {}),
+    "market_mpc": ("market_mpc", None, {}),     # settings: the scenario folder
+    "reference_trips": ("reference", {}, {"V_trip": V_TRIP_LOW}),
+}
+
+
+@pytest.fixture(scope="module")
+def omc():
+    path = _omc.find_omc()
+    if path is None:
+        if _omc.required():
+            pytest.fail(_omc.not_found_message() + f" ({_omc.REQUIRE_ENV}=1)")
+        pytest.skip(_omc.not_found_message())
+    if not _omc.has_library(path, "Modelica", "4.1.0"):
+        msg = (f"{path} cannot load the Modelica Standard Library 4.1.0 (set OPENMODELICALIBRARY "
+               f"to the folder holding 'Modelica 4.1.0')")
+        if _omc.required():
+            pytest.fail(msg)
+        pytest.skip(msg)
+    return path
+
+
+@pytest.fixture(scope="module")
+def sim():
+    path = os.environ.get("PYCTRL_SIM")
+    if not path:
+        import pyctrl
+        path = os.path.join(os.path.dirname(pyctrl.__file__), "_lib", "pyctrl-sim")
+    if not os.access(path, os.X_OK):
+        pytest.skip("pyctrl-sim is not built: set PYCTRL_SIM to the binary (source tools/devenv.sh), "
+                    "or pip install the package")
+    return path
+
+
+@pytest.fixture(scope="module")
+def scenario(tmp_path_factory):
+    from pyctrl.neighborhood.scenario import read_scenario, write_scenario
+
+    try:
+        folder = tmp_path_factory.mktemp("scenario") / "winter"
+        write_scenario(folder, "winter", 0, None)
+    except ImportError as e:
+        pytest.skip(f"the scenario writer needs pvlib and pandas: {e}")
+    return folder, read_scenario(folder).meta
+
+
+@pytest.fixture(scope="module")
+def exe(omc):
+    from pyctrl.neighborhood import modelica_plant
+
+    path, times = modelica_plant.build(omc)
+    if times:
+        print(f"\nCaseStudy built in {times['build_s']:.0f} s")
+    return path
+
+
+def c_plant(scen, meta, target, settings, stop, params):
+    from pyctrl.simulate import simulate
+
+    return simulate("neighborhood", target, settings or None, period=60.0, start_time=meta["start"],
+                    stop_time=stop, rtol=RTOL, params={"scenario": str(scen), **params})
+
+
+@pytest.fixture(scope="module", params=list(CASES))
+def case(request, exe, sim, scenario, tmp_path_factory):
+    from pyctrl.neighborhood import modelica_plant
+
+    scen, meta = scenario
+    target, settings, params = CASES[request.param]
+    if settings is None:
+        settings = {"scenario": str(scen)}
+    stop = meta["start"] + WINDOW_H * 3600.0
+    work = tmp_path_factory.mktemp(request.param)
+    keep = modelica_plant.result_names() + [f"con.u[{i}]" for i in range(1, interface.n_measurements() + 1)]
+    m, stats = modelica_plant.simulate(exe, scen, target, settings, meta["start"], stop, work, rtol=RTOL,
+                                       keep=keep, params=params)
+    c = c_plant(scen, meta, target, settings, stop, params)
+    print(f"\n{request.param}: omc {stats['wall_s']:.1f} s wall "
+          f"(simulation {stats.get('omc_simulation', float('nan')):.1f} s), {WINDOW_H:g} h")
+    return {"name": request.param, "m": m, "c": c, "work": work, "stats": stats}
+
+
+def block(result, name):
+    return np.column_stack([result[f"{name}[{k}]"] for k in range(1, N + 1)])
+
+
+def switchings(y):
+    """(sample index, new value) of every change of a 0/1 series."""
+    i = np.flatnonzero(np.diff(y) != 0) + 1
+    return list(zip(i.tolist(), y[i].tolist()))
+
+
+def shifted_switchings(y_m, y_c):
+    """How many switchings of y_m are one sample off y_c's; None if the two differ otherwise."""
+    a, b = switchings(y_m), switchings(y_c)
+    if len(a) != len(b):
+        return None
+    shifted = 0
+    for (i, v), (j, w) in zip(a, b):
+        if v != w or abs(i - j) > 1:
+            return None
+        shifted += i != j
+    return shifted
+
+
+def test_same_samples(case):
+    t_m, t_c = case["m"]["time"], case["c"]["time"]
+    assert len(t_c) == int(WINDOW_H * 60) + 1
+    assert np.array_equal(t_m, t_c)
+
+
+def test_commands_identical_but_for_counted_one_sample_shifts(case, record_property):
+    y_m, y_c = block(case["m"], "dhw_cmd"), block(case["c"], "dhw_cmd")
+    total = sum(len(switchings(y_c[:, k])) for k in range(N))
+    # A controller that never switches would pass trivially.
+    assert total >= N, f"{case['name']}: only {total} switchings in {WINDOW_H:g} h"
+    shifted, bad = 0, []
+    for k in range(N):
+        s = shifted_switchings(y_m[:, k], y_c[:, k])
+        if s is None:
+            differ = np.flatnonzero(y_m[:, k] != y_c[:, k])
+            bad.append(f"dwelling {k + 1}: {differ.size} samples differ, first at "
+                       f"t={case['c']['time'][differ[0]]:.0f} s")
+        else:
+            shifted += s
+    same = int(np.sum(y_m == y_c))
+    print(f"{case['name']}: {same} of {y_c.size} commands identical, {total} switchings, "
+          f"{shifted} shifted by one sample")
+    record_property("switchings", total)
+    record_property("shifted", shifted)
+    assert not bad, f"{case['name']}: commands differ beyond one-sample shifts: " + "; ".join(bad[:5])
+    assert shifted <= MAX_SHIFTED * total, f"{case['name']}: {shifted} of {total} switchings shifted"
+
+
+def test_metrics_within_one_percent(case):
+    from pyctrl.neighborhood import metrics
+
+    mm, mc = metrics.compute(case["m"]), metrics.compute(case["c"])
+    lines = []
+    for key in METRICS:
+        a, b = float(mm[key]), float(mc[key])
+        lines.append(f"{key} {a:.6g} (C {b:.6g})")
+        assert abs(a - b) <= METRIC_REL * abs(b) + METRIC_FLOOR, f"{case['name']}: {key} {a!r} vs C {b!r}"
+    print(f"{case['name']}: " + ", ".join(lines))
+    if case["name"] == "reference_trips":
+        # the case exists to exercise the inverters: it must trip
+        assert mc["inverter_trips"] > 0 and mc["pv_curtailed_kwh"] > 0
+
+
+def test_tank_temperatures_close(case):
+    d = float(np.max(np.abs(block(case["m"], "T_top") - block(case["c"], "T_top"))))
+    print(f"{case['name']}: max |dT_top| = {d:.2e} K")
+    assert d <= T_TOL
+
+
+def test_measurements_are_the_interface(case):
+    """con.u, row by row, is the result's variables of interface.measurement_names(), in order.
+
+    The rows are after each event, when the commands in force before the call (which the
+    controller measured) are the new ones again; a row where a command changed would show
+    the measurement of the old command, so only rows without a change are compared.
+    """
+    m = case["m"]
+    names = interface.measurement_names()
+    u = np.column_stack([m[f"con.u[{i}]"] for i in range(1, len(names) + 1)])
+    y = block(m, "dhw_cmd")
+    steady = np.ones(len(u), bool)
+    steady[1:] = np.all(y[1:] == y[:-1], axis=1)
+    assert steady.sum() > len(u) // 2
+    named = np.column_stack([m[n] for n in names])
+    # each row: time, T_out, then one block of N per quantity
+    assert np.allclose(u[steady], named[steady], rtol=1e-12, atol=1e-9), \
+        [names[j] for j in np.flatnonzero(~np.all(np.isclose(u[steady], named[steady]), axis=0))][:8]
+
+
+def describe(sim):
+    p = subprocess.run([sim, "neighborhood", "--describe"], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stderr
+    return json.loads(p.stdout)["variables"]
+
+
+def test_parameters_are_the_c_plants(exe, sim):
+    params = {}
+    for sv in ET.parse(exe.with_name(exe.name + "_init.xml")).getroot().iter("ScalarVariable"):
+        real = sv.find("Real")
+        if sv.get("causality") == "parameter" and real is not None:
+            params[sv.get("name")] = (float(real.get("start", "nan")), real.get("unit", ""))
+    c_params = [v for v in describe(sim) if v["causality"] == "parameter"]
+    assert len(c_params) >= 30
+    for v in c_params:
+        name = f"par.{v['name']}"
+        assert name in params, f"the record par lacks the C parameter {v['name']}"
+        value, unit = params[name]
+        assert value == pytest.approx(float(v["start"]), rel=1e-15), v["name"]
+        assert unit == v["unit"], f"{v['name']}: unit {unit!r} in Modelica, {v['unit']!r} in C"
+
+
+def twin_state_name(c_name):
+    """The Modelica state of a per-dwelling C state, e.g. tank[3].T[1] -> dw[3].tank.T[1]."""
+    import re
+
+    m = re.fullmatch(r"tank\[(\d+)\]\.T\[(\d+)\]", c_name)
+    if m:
+        return f"dw[{m.group(1)}].tank.T[{m.group(2)}]"
+    m = re.fullmatch(r"(\w+)\[(\d+)\]", c_name)
+    if not m:
+        return None
+    part = {"T_mass": "zone.T_mass", "T_zone": "zone.T_air", "T_slab": "zone.T_slab",
+            "zone_deficit": "zone.deficit", "E_zone_loss": "zone.E_loss", "E_tank_loss": "tank.E_loss",
+            "E_draw": "tank.E_draw"}[m.group(1)]
+    return f"dw[{m.group(2)}].{part}"
+
+
+def test_states_are_the_c_plants(exe, sim):
+    """Every per-dwelling C state is a state of the twin, and the twin has no others.  The C
+    plant's six global energy states are sums at the instants here (see CaseStudy)."""
+    root = ET.parse(exe.with_name(exe.name + "_init.xml")).getroot()
+    states = {sv.get("name") for sv in root.iter("ScalarVariable") if sv.get("classType") == "rSta"}
+    c_states = [v["name"] for v in describe(sim) if v["causality"] == "state"]
+    dwelling = {twin_state_name(n) for n in c_states if "[" in n}
+    assert len(dwelling) == 17 * N
+    assert states == dwelling, (f"only in omc: {sorted(states - dwelling)[:8]}, "
+                                f"only in C: {sorted(dwelling - states)[:8]}")
+
+
+def test_missing_scenario_stops_with_a_line_naming_it(exe, tmp_path):
+    missing = tmp_path / "no_such_scenario"
+    p = _omc.run_executable(exe, [f"-override=scenario={missing}", "-stopTime=6566460", "-s=ida"],
+                            cwd=tmp_path, timeout=300)
+    assert p.returncode != 0, "the twin ran without a scenario"
+    lines = [ln for ln in (p.stdout + p.stderr).splitlines() if str(missing) in ln]
+    assert any("has no profiles.csv" in ln and "pyctrl neighborhood scenario" in ln for ln in lines), \
+        (p.stdout + p.stderr)[-2000:]
+
+
+def test_run_case_writes_the_c_plants_files(exe, scenario, tmp_path):
+    """modelica_plant.run_case (pyctrl neighborhood run --plant modelica) writes a finished run:
+    the files and metric keys of the C plant's, with its own key."""
+    from pyctrl.neighborhood import modelica_plant, run
+
+    scen, meta = scenario
+    out = tmp_path / "run"
+    m = modelica_plant.run_case("reference", None, "winter", out, seed=0, scenario_dir=scen,
+                                stop_time=meta["start"] + 3600.0)
+    why, record, metrics = run.check_run(out)
+    assert why == "", why
+    assert record["plant"] == "modelica" and record["identity"]["plant"] == "modelica"
+    c_key = run.run_key(run.run_identity("reference", None, "winter", 0, None, False))
+    assert record["key"] != c_key
+    assert set(run.NUMERIC_METRICS) <= set(metrics) and metrics == m
