@@ -30,8 +30,8 @@ def _pyplot():
     return plt
 
 
-def coupling_plots(report: dict, folder: Path) -> list:
-    """``coupling_<model>.png`` for every model of the report; returns the paths written."""
+def coupling_plots(report: dict, folder: Path, prefix: str = "coupling_") -> list:
+    """``<prefix><model>.png`` for every model of the report; returns the paths written."""
     plt = _pyplot()
     cfg = report["config"]
     labels = report["labels"]
@@ -70,7 +70,7 @@ def coupling_plots(report: dict, folder: Path) -> list:
             fig.text(0.01, 0.01, f"hollow markers: measured over at most {cfg['max_calls']} exchanges and "
                                  f"extrapolated linearly to {cfg['days']:g} days", fontsize=7)
         fig.tight_layout(rect=(0, 0.03, 1, 1))
-        path = Path(folder) / f"coupling_{model}.png"
+        path = Path(folder) / f"{prefix}{model}.png"
         fig.savefig(path, dpi=120)
         plt.close(fig)
         paths.append(path)
@@ -117,7 +117,7 @@ def figure1(data: dict, path: Path, days: float) -> Path:
     return Path(path)
 
 
-def report_from_csv(path: Path, days: float = 7.0) -> dict:
+def report_from_csv(path: Path, days: float = 7.0, run: str = "") -> dict:
     """A report dict (enough for :func:`coupling_plots`) from a ``coupling.csv``.
 
     Lets the figures be redrawn from a CSV that merges several runs (docs/coupling.csv, whose
@@ -128,6 +128,10 @@ def report_from_csv(path: Path, days: float = 7.0) -> dict:
 
     with open(path, newline="", encoding="ascii") as f:
         rows = list(csv.DictReader(f))
+    if run:
+        rows = [r for r in rows if r.get("run") == run]
+        if not rows:
+            raise ValueError(f"no rows with run = {run!r}")
     seen = set()
     first = []
     for r in rows:
@@ -163,16 +167,18 @@ def _main(argv=None) -> int:
                                  description="Redraw coupling_<model>.png from a coupling.csv.")
     ap.add_argument("csv", help="a coupling.csv (pyctrl bench coupling, or several runs merged)")
     ap.add_argument("--days", type=float, default=7.0, help="simulated days of the runs (default 7)")
+    ap.add_argument("--run", default="", help="only the rows whose column 'run' has this value")
+    ap.add_argument("--prefix", default="coupling_", help="file names <prefix><model>.png (default coupling_)")
     ap.add_argument("--output", "-o", required=True, help="folder for the PNG files")
     args = ap.parse_args(argv)
     try:
-        report = report_from_csv(Path(args.csv), args.days)
+        report = report_from_csv(Path(args.csv), args.days, args.run)
     except (OSError, KeyError, ValueError) as e:
         print(f"python -m pyctrl.bench.plots: {args.csv}: {e}", file=sys.stderr)
         return 1
     try:
         Path(args.output).mkdir(parents=True, exist_ok=True)
-        paths = coupling_plots(report, Path(args.output))
+        paths = coupling_plots(report, Path(args.output), args.prefix)
     except OSError as e:
         print(f"python -m pyctrl.bench.plots: --output {args.output}: {e}", file=sys.stderr)
         return 1
