@@ -3,6 +3,7 @@
 KKT residuals, in-place updates and warm start, identification of a and c,
 the predictions, and the fallback when OSQP finds no plan."""
 import logging
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -195,7 +196,7 @@ def test_theta0_below_the_band_relaxes_instead_of_failing(tmp_path):
     th = c.plan.theta
     back = int(np.argmax(th >= 52.0 - 1e-3))
     assert th[1] < 52.0 and 1 < back < 48
-    np.testing.assert_allclose(c.plan.u[:back - 1], 6000.0, atol=10.0)  # full power until back
+    assert c.plan.u[0] == pytest.approx(6000.0, abs=10.0) and np.all(np.diff(th[:back + 1]) > 0)
     assert np.all(th[back:] >= 52.0 - 1e-3)
     assert c.diagnostics()["relaxed_plans"] == 1
 
@@ -223,3 +224,124 @@ def test_identification_from_logged_measurements():
     fit = identify_from_measurements(times, rows)
     assert fit.n == steps
     assert fit.a == pytest.approx(true.a, rel=1e-6) and fit.c == pytest.approx(true.c, rel=1e-6)
+
+
+FIXTURES = sorted((Path(__file__).parent / "fixtures" / "mpc_qps").glob("*.npz"))
+
+
+@pytest.mark.parametrize("path", FIXTURES, ids=[p.stem for p in FIXTURES])
+def test_hardest_recorded_qps_solve_without_fallback(path):
+    """The QPs with the most OSQP iterations in real runs of the case study (MarketMPC's
+    keep_hardest, bench: see tests/fixtures/mpc_qps/README), warm-started as they were:
+    DEFAULT_SETTINGS solve each, and the solution meets the KKT conditions."""
+    import osqp
+    from pyctrl.mpc.qp import DEFAULT_SETTINGS, load_qp
+
+    qp = load_qp(path)
+    s = osqp.OSQP()
+    s.setup(qp["P"], qp["q"], qp["A"], qp["l"], qp["u"], **DEFAULT_SETTINGS)
+    if qp["x0"] is not None:
+        s.warm_start(x=qp["x0"], y=qp["y0"])
+    r = s.solve(raise_error=False)
+    assert r.info.status_val == osqp.SolverStatus.OSQP_SOLVED, (path.name, r.info.status)
+    x, y = r.x, r.y
+    Ax = qp["A"] @ x
+    scale = max(1.0, float(np.max(np.abs(qp["q"]))))
+    assert np.max(np.abs(qp["P"] @ x + qp["q"] + qp["A"].T @ y)) < 1e-3 * scale   # stationarity
+    assert np.all(Ax >= qp["l"] - 1e-3) and np.all(Ax <= qp["u"] + 1e-3)          # feasibility
+
+
+def test_hardest_qps_are_kept_and_written(tmp_path):
+    """keep_hardest keeps the K solves with the most iterations, most first, and save_hardest
+    writes files that load_qp reads back into the same problem."""
+    from pyctrl.mpc.qp import load_qp, save_hardest
+
+    rng = np.random.default_rng(5)
+    qp = CentralQP(24, MODEL, 52.0, 60.0, 3e5, 39600.0, keep_hardest=2)
+    for theta0 in (53.0, 57.0, 59.5, 52.1):
+        T_out, P_occ, P_pv = paper_problem(24, rng)
+        qp.solve(theta0, T_out, P_occ, P_pv, 0.0, 30000.0)
+    its = sorted(qp.stats["iterations"], reverse=True)
+    assert [h[0] for h in qp.hardest] == its[:2]
+    paths = save_hardest(qp, tmp_path, "x")
+    back = load_qp(paths[0])
+    np.testing.assert_array_equal(back["A"].toarray(), qp.A.toarray())
+    assert back["iterations"] == its[0] and len(back["q"]) == 48
+
+
+def test_clearing_prices_each_heat_pump_at_its_expected_power(tmp_path):
+    """With p_dhw, each device agent bids b0 + b1 T_out + b2 T_bottom + b3 T_top; the cleared
+    power is the sum of those of the devices switched on, and the bound (7) their sum."""
+    d, start, *_ = scenario(tmp_path, n=6)
+    coef = [100.0, -20.0, 10.0, 8.0]
+    c = MarketMPC(scenario=str(d), N=48, log_market=True, a=-7e-4, c=2e-5, p_dhw=coef)
+    T = np.array([51.0, 53.0, 55.0, 57.0, 59.0, 61.0])
+    Tb = T - 15.0
+    c.exchange(start, pack_measurements(6, time=start, T_out=5.0, T_top=T, T_bottom=Tb))
+    r = c.rounds[-1]
+    p = 100.0 - 20.0 * 5.0 + 10.0 * Tb + 8.0 * T
+    np.testing.assert_allclose([b.p_nom for b in r.bids], p)
+    on = [k for k, x in enumerate(r.consumption) if x.command == 1.0]
+    assert r.equilibrium.cleared == pytest.approx(sum(p[k] for k in on))
+    assert r.equilibrium.P_m == pytest.approx(p[0])       # the one tank below T_min
+    assert c.diagnostics()["power_source"] == "p_dhw"
+
+
+def test_cleared_against_delivered_is_accounted_per_period(tmp_path):
+    """The plant's draw of the running heat pumps (P_hp while dhw_cmd is 1), sampled over a
+    period, is set against the power cleared for it; and theta_0 of the next plan against the
+    predicted theta_1 gives the bias."""
+    d, start, *_ = scenario(tmp_path, n=4)
+    c = MarketMPC(scenario=str(d), N=48, a=-7e-4, c=2e-5, p_dhw=[1000.0, 0.0, 0.0, 0.0])
+    T = np.array([51.0, 53.0, 53.5, 54.0])
+    y = c.exchange(start, pack_measurements(4, time=start, T_top=T, T_bottom=T - 10))
+    cleared = 1000.0 * float(np.sum(y))
+    theta1 = c.plan.theta[1]
+    for k in range(1, 16):
+        t = start + 60.0 * k
+        # the running heat pumps draw 10 % more than assumed
+        u = pack_measurements(4, time=t, T_top=T, T_bottom=T - 10, P_hp=1100.0 * np.asarray(y),
+                              dhw_cmd=np.asarray(y))
+        y = c.exchange(t, u)
+    diag = c.diagnostics()
+    assert diag["cleared_kwh"] == pytest.approx(cleared * 0.25 / 1000.0)
+    assert diag["delivered_over_cleared"] == pytest.approx(1.1)
+    assert diag["bias_n"] == 1 and diag["bias_mean_k"] == pytest.approx(np.mean(T) - theta1)
+    assert diag["p_assumed_w"] == 1000.0 and diag["p_measured_w"] == pytest.approx(1100.0)
+
+
+def test_defaults_are_a_stated_fallback(tmp_path, caplog):
+    d, *_ = scenario(tmp_path, n=3)
+    with caplog.at_level(logging.WARNING, logger="pyctrl.mpc"):
+        c = MarketMPC(scenario=str(d), N=8)
+    assert c.model_source == "default" and c.diagnostics()["model"]["source"] == "default"
+    assert any("computed defaults" in m for m in caplog.messages)
+    assert any("bids p_nom" in m for m in caplog.messages)
+    from pyctrl.errors import SettingsError
+    with pytest.raises(SettingsError, match="go together"):
+        MarketMPC(scenario=str(d), N=8, a=-1e-3)
+    with pytest.raises(SettingsError, match="needs 'e'"):
+        MarketMPC(scenario=str(d), N=8, a=-1e-3, c=1e-5, draws=True)
+    with pytest.raises(SettingsError, match="p_dhw"):
+        MarketMPC(scenario=str(d), N=8, a=-1e-3, c=1e-5, p_dhw=[1.0, 2.0])
+
+
+def test_draw_variant_moves_the_plan(tmp_path):
+    """draws=True puts e d_i on the model rows: a predicted draw makes the plan charge more
+    than the paper's model with the same a and c."""
+    n, days = 4, 2
+    start = 76 * 86400.0
+    rows = days * 1440
+    dhw = np.zeros((rows, n))
+    dhw[60:120, :] = 8.0            # l/min at 45 degC, an hour of draws from 01:00
+    d = write_scenario(tmp_path / "s", start, np.full(rows, 5.0), np.full((rows, n), 300.0),
+                       np.zeros((rows, n)), dhw=dhw)
+    base = dict(scenario=str(d), N=16, a=-7e-4, c=2e-5, p_dhw=[1200.0, 0, 0, 0])
+    u = pack_measurements(n, time=start, T_top=np.full(n, 53.0), T_bottom=np.full(n, 45.0))
+    paper = MarketMPC(**base)
+    paper.exchange(start, u)
+    variant = MarketMPC(**base, draws=True, e=-6e-6)
+    variant.exchange(start, u)
+    assert variant.predictions.draws(start, 16)[4:8].max() > 0
+    assert variant.plan.u.sum() > paper.plan.u.sum() + 1000.0
+    assert variant.diagnostics()["model"]["draws"] is True

@@ -194,8 +194,11 @@ class CentralQP:
         self._q[:N] = (np.asarray(P_occ) - np.asarray(P_pv)) * (2.0 / 1000.0) + self.W / 1000.0
         return self._q, self._l, self._u
 
-    #: K inside the reachable trajectory, so that a relaxed bound stays strictly feasible.
-    RELAX_MARGIN = 1e-4
+    #: K inside the reachable trajectory: a relaxed bound leaves the solver this much room (at
+    #: 1e-4 or 0.02 K the feasible set is so thin that ADMM can stop at its iteration limit
+    #: when the recovery takes many steps; at 0.2 K, about two thirds of one full-power step
+    #: of the identified model, it solves in a few thousand).
+    RELAX_MARGIN = 0.2
 
     def _reach(self, theta0, theta_out, d, u0, ui):
         """theta_1..theta_N of the model with u_0 = u0 and u_i = ui (W), as one linear filter."""
