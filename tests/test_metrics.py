@@ -109,3 +109,69 @@ def test_cumulative_plant_outputs_are_preferred():
     cols.update({f"P_hp[{k}]": 1000.0 for k in range(1, N + 1)})
     cols["E_hp"] = np.linspace(0.0, 7.2e6, STEPS + 1)  # 2 kWh in the plant's exact integral
     assert metrics.compute(build(**cols))["hp_kwh"] == pytest.approx(2.0)
+
+
+def _window_result():
+    """Two hours of rows; the second hour is the window.  Running totals grow at known rates,
+    the voltage peaks in the first hour (the warm-up), stored heat is known at each row."""
+    t = np.arange(STEPS + 1) * 60.0
+    hour = t / 3600.0
+    cols = {f"V[{k}]": np.where(t < 1800, 250.0, 235.0) + k for k in range(1, N + 1)}
+    cols.update({f"T_top[{k}]": 55.0 for k in range(1, N + 1)})
+    cols["hp_kwh"] = 2.0 * hour              # 2 kW of heat-pump electricity
+    cols["household_kwh"] = 1.0 * hour
+    cols["consumption_kwh"] = 3.0 * hour
+    cols["max_voltage_v"] = np.maximum.accumulate(cols["V[3]"])  # the plant's running maximum
+    cols["V_max"] = cols["V[3]"]
+    cols["tank_heat_kwh"] = 4.0 * hour       # heat pump: 4 kW into the tanks, 2 kW into floors
+    cols["fh_heat_kwh"] = 2.0 * hour
+    cols["zone_gain_kwh"] = 1.0 * hour
+    cols["draw_kwh"] = 5.0 * hour
+    cols["zone_loss_kwh"] = 3.0 * hour
+    # in 7 kW, out 8 kW: the stored heat falls by 1 kWh per hour, shared by tanks and zones
+    cols["tank_energy_kwh"] = 100.0 - 0.25 * hour
+    cols["zone_energy_kwh"] = 500.0 - 0.75 * hour
+    return build(**cols)
+
+
+def test_window_counts_only_its_rows_and_closes_the_energy_account():
+    r = _window_result()
+    m = metrics.compute(r, None, window_start=3600.0, c_slab=None)
+    assert m["window_start_s"] == 3600.0 and m["simulated_s"] == 3600.0
+    assert m["hp_kwh"] == pytest.approx(2.0) and m["consumption_kwh"] == pytest.approx(3.0)
+    # the running maximum was set in the warm-up: the window's own peak is from its rows
+    assert m["max_voltage_v"] == pytest.approx(238.0)
+    assert m["stored_heat_start_kwh"]["total"] == pytest.approx(600.0 - 1.0)
+    assert m["stored_heat_end_kwh"]["tanks"] == pytest.approx(100.0 - 0.5)
+    assert m["stored_heat_change_kwh"] == pytest.approx(-1.0)
+    assert m["heat_in_kwh"] == pytest.approx(7.0) and m["heat_out_kwh"] == pytest.approx(8.0)
+    assert abs(m["energy_account_residual_kwh"]) < 1e-9
+    assert m["cop_mean"] == pytest.approx(6.0 / 2.0)
+    whole = metrics.compute(r, None)
+    assert whole["max_voltage_v"] == pytest.approx(253.0) and whole["hp_kwh"] == pytest.approx(4.0)
+    assert whole["stored_heat_change_kwh"] == pytest.approx(-2.0)
+
+
+def test_window_after_the_last_row_is_an_error():
+    with pytest.raises(ValueError, match="after the result's last row"):
+        metrics.compute(_window_result(), None, window_start=1e9)
+
+
+def test_no_account_outputs_leave_the_keys_empty():
+    m = metrics.compute(build(), None)
+    assert m["stored_heat_change_kwh"] is None and m["cop_mean"] is None
+
+
+def test_corrected_use_pays_borrowed_heat_back_at_the_runs_cop():
+    from pyctrl.neighborhood.sweep import add_coordinates, corrected_consumption
+
+    ref = {"reference": True, "status": "ok", "period": "p", "consumption_kwh": 100.0, "pv_curtailed_kwh": 2.0,
+           "ohmic_loss_kwh": 1.0, "stored_heat_change_kwh": -10.0, "cop_mean": 3.0}
+    run = dict(ref, reference=False, consumption_kwh=99.0, stored_heat_change_kwh=-16.0, cop_mean=2.0)
+    # it ends 6 kWh_th lower than the reference did: 6 / 2 = 3 kWh_el more
+    assert corrected_consumption(run, ref) == pytest.approx(102.0)
+    assert corrected_consumption(ref, ref) == pytest.approx(100.0)
+    rows = add_coordinates([ref, run, dict(run, cop_mean=None)])
+    assert rows[0]["x"] == pytest.approx(0.0) and rows[0]["x_basis"] == "corrected"
+    assert rows[1]["x"] == pytest.approx(0.02) and rows[1]["x_uncorrected"] == pytest.approx(-0.01)
+    assert rows[2]["x_basis"] == "uncorrected" and rows[2]["x"] == pytest.approx(-0.01)

@@ -33,6 +33,30 @@ inverter_trips    number of disconnections: 1 -> 0 transitions of pv_on[k] betwe
                   summed over dwellings (with rows every 60 s each 300 s trip is seen).
 wall_s            wall-clock time of the simulation (given by the caller).
 
+hp_heat_kwh       heat the heat pumps delivered to the tanks and the floor heating.
+cop_mean          hp_heat_kwh / hp_kwh: the heat the heat pumps delivered per kWh of
+                  their electricity over the window (the run's mean COP); None without both.
+n_dwellings, simulated_s, window_start_s
+
+**The window.**  ``compute(..., window_start=T)`` covers only the rows from T on (a run's
+evaluation window after its warm-up): running totals count from T, rates are integrated from
+T.  The highest voltage is exact when it was reached inside the window (the plant's running
+maximum rose there); otherwise it is the largest sampled voltage of the window's rows.
+
+**Energy account** (from the plant's outputs; all kWh_th, summed over the dwellings):
+
+stored_heat_start_kwh / stored_heat_end_kwh
+                  {"tanks", "zones", "slabs", "total"} at the window's first and last row:
+                  tanks above the cold water (tank_energy_kwh), zones air and building mass
+                  above 0 degC (zone_energy_kwh minus the slabs), slabs C_slab x T_slab[k].
+stored_heat_change_kwh   total end - start (dU; > 0: the window ends with more heat stored).
+heat_in_kwh       heat into the stored heat over the window: heat pump to tanks and to floor
+                  heating, plus the zones' solar and internal gains.
+heat_out_kwh      heat leaving it: drawn at the taps (above cold water) and lost to outdoors.
+                  The tanks' losses stay inside (they warm the zones).
+energy_account_residual_kwh   heat_in - heat_out - stored_heat_change: what the account does
+                  not explain (the integration error; :data:`ACCOUNT_TOLERANCE` bounds it).
+
 The neighbourhood plant reports most of these itself as running totals
 (:data:`PLANT_TOTALS`): energies integrated by the solver, cold draws and trips counted
 and the maximum voltage tracked at every operating point, not only at the rows.  Those
@@ -47,6 +71,15 @@ CUMULATIVE = {"hp_kwh": "E_hp", "household_kwh": "E_load", "pv_produced_kwh": "E
 #: same name); when present they replace the estimates from the sampled rows.
 PLANT_TOTALS = ("hp_kwh", "household_kwh", "consumption_kwh", "pv_produced_kwh", "pv_curtailed_kwh",
                 "ohmic_loss_kwh", "dhw_cold_draws", "zone_deficit_kh", "max_voltage_v", "inverter_trips")
+#: Plant outputs of the energy account (running totals and stored heat, kWh).
+ACCOUNT_OUTPUTS = ("tank_heat_kwh", "fh_heat_kwh", "zone_gain_kwh", "draw_kwh", "zone_loss_kwh",
+                   "tank_energy_kwh", "zone_energy_kwh")
+#: |residual| of the energy account allowed, as a share of heat_in (plus 0.01 kWh): CVODE's
+#: relative tolerance (1e-6 per step) accumulates over the steps of a window.
+ACCOUNT_TOLERANCE = 1e-3
+#: Heat capacity of a floor-heating slab (J/K) when the caller does not give the plant's
+#: parameter (C_slab of ``pyctrl-sim neighborhood --describe``).
+_C_SLAB_PARAM = "C_slab"
 T_DELIVERY = 45.0
 ZONE_COLUMNS = ("T_zone", "T_air", "T_a")
 
@@ -103,10 +136,105 @@ def _cold_draws(flow, t_steps, deliver_t, rows_t):
     return count
 
 
-def compute(result, scenario=None, wall_s=None):
+def window_rows(t, window_start):
+    """The slice of rows of times ``t`` from ``window_start`` on (all rows when None)."""
+    if window_start is None:
+        return slice(0, len(t))
+    i0 = int(np.searchsorted(np.asarray(t, float), float(window_start) - 1e-6, side="left"))
+    if i0 >= len(t):
+        raise ValueError(f"the window starts at t={window_start:.17g} s, after the result's last row")
+    return slice(i0, len(t))
+
+
+class _RowsView:
+    """The rows ``rows`` of a result, with the same ``names``/``in``/``[name]`` access."""
+
+    def __init__(self, result, rows):
+        self._result, self._rows = result, rows
+        self.names = result.names
+
+    def __contains__(self, name):
+        return name in self._result
+
+    def __getitem__(self, name):
+        return np.asarray(self._result[name])[self._rows]
+
+
+class _ScenarioView:
+    """A scenario's steps from ``t0`` on (its ``block`` and ``[name]``), for the window's draws."""
+
+    def __init__(self, scenario, t0):
+        times = np.asarray(scenario["time"], float)
+        self._scenario = scenario
+        self._rows = slice(int(np.searchsorted(times, float(t0) - 1e-6, side="left")), len(times))
+        self.meta = scenario.meta
+
+    def __getitem__(self, name):
+        return self._scenario[name][self._rows]
+
+    def block(self, quantity):
+        return self._scenario.block(quantity)[self._rows]
+
+
+_c_slab_cache = []
+
+
+def _c_slab():
+    """The plant's slab heat capacity (J/K), from its description; None if unavailable."""
+    if not _c_slab_cache:
+        try:
+            from ..simulate import describe
+
+            v = next(x for x in describe("neighborhood")["variables"] if x["name"] == _C_SLAB_PARAM)
+            _c_slab_cache.append(float(v["start"]))
+        except Exception:  # no library: the split is not available, the totals still are
+            _c_slab_cache.append(None)
+    return _c_slab_cache[0]
+
+
+def energy_account(result, n, c_slab=None):
+    """The energy-account keys (module docstring) of ``result``'s rows, or {} when the result
+    lacks the plant's account outputs (:data:`ACCOUNT_OUTPUTS`)."""
+    if not all(k in result for k in ACCOUNT_OUTPUTS):
+        return {}
+    col = {k: np.asarray(result[k], float) for k in ACCOUNT_OUTPUTS}
+
+    def stored(i):
+        tanks = float(col["tank_energy_kwh"][i])
+        zone_all = float(col["zone_energy_kwh"][i])
+        slabs = None
+        if c_slab is not None and f"T_slab[{n}]" in result:
+            # The plant counts the slabs' heat above 0 degC in zone_energy_kwh.
+            slabs = float(sum(result[f"T_slab[{k}]"][i] for k in range(1, n + 1)) * c_slab / 3.6e6)
+        zones = zone_all if slabs is None else zone_all - slabs
+        return {"tanks": tanks, "zones": zones, "slabs": slabs, "total": tanks + zone_all}
+
+    def change(k):
+        return float(col[k][-1] - col[k][0])
+
+    start, end = stored(0), stored(-1)
+    heat_in = change("tank_heat_kwh") + change("fh_heat_kwh") + change("zone_gain_kwh")
+    heat_out = change("draw_kwh") + change("zone_loss_kwh")
+    du = end["total"] - start["total"]
+    return {"stored_heat_start_kwh": start, "stored_heat_end_kwh": end, "stored_heat_change_kwh": du,
+            "heat_in_kwh": heat_in, "heat_out_kwh": heat_out,
+            "energy_account_residual_kwh": heat_in - heat_out - du,
+            "hp_heat_kwh": change("tank_heat_kwh") + change("fh_heat_kwh")}
+
+
+def compute(result, scenario=None, wall_s=None, window_start=None, c_slab=None):
     """Metrics dict of a neighbourhood result (a pyctrl.simulate Result or anything with
     ``names``, ``in`` and ``[name]``); ``scenario``: the :class:`~.scenario.Scenario` it ran,
-    needed for PV availability, draws and set-points when the plant does not report them."""
+    needed for PV availability, draws and set-points when the plant does not report them.
+    ``window_start`` (s): count only the rows from there on (the evaluation window after a
+    warm-up).  ``c_slab`` (J/K): the slabs' heat capacity for the stored-heat split (default:
+    the plant's parameter)."""
+    rows = window_rows(result["time"], window_start)
+    warm = rows.start > 0
+    if warm:
+        result = _RowsView(result, rows)
+        if scenario is not None:
+            scenario = _ScenarioView(scenario, window_start)
     n = _n_dwellings(result)
     t = np.asarray(result["time"], float)
     dt = _dt(t)
@@ -164,7 +292,13 @@ def compute(result, scenario=None, wall_s=None):
         if key in result:
             c = np.asarray(result[key], float)
             if key == "max_voltage_v":
-                out[key] = float(np.max(c))
+                if warm and not c[-1] > c[0]:
+                    # The running maximum was set in the warm-up: the window's own is the
+                    # largest voltage of its rows (the plant's V_max, else every V[k]).
+                    vmax = np.asarray(result["V_max"], float) if "V_max" in result else v
+                    out[key] = float(max(np.max(vmax), np.max(v)))
+                else:
+                    out[key] = float(np.max(c))
             elif key in ("dhw_cold_draws", "inverter_trips"):
                 out[key] = int(round(c[-1] - c[0]))
             else:
@@ -174,7 +308,15 @@ def compute(result, scenario=None, wall_s=None):
     out["wall_s"] = None if wall_s is None else float(wall_s)
     out["n_dwellings"] = n
     out["simulated_s"] = float(t[-1] - t[0]) if len(t) else 0.0
+    out["window_start_s"] = float(t[0]) if len(t) else None
+    account = energy_account(result, n, _c_slab() if c_slab is None else c_slab)
+    # Present (None) without the plant's account outputs too, so every run has the keys.
+    out.update(dict.fromkeys(("stored_heat_start_kwh", "stored_heat_end_kwh", "stored_heat_change_kwh",
+                              "heat_in_kwh", "heat_out_kwh", "energy_account_residual_kwh", "hp_heat_kwh")))
+    out.update(account)
+    hp_heat = account.get("hp_heat_kwh")
+    out["cop_mean"] = hp_heat / out["hp_kwh"] if hp_heat is not None and out["hp_kwh"] > 0 else None
     return out
 
 
-__all__ = ["compute", "CUMULATIVE"]
+__all__ = ["compute", "energy_account", "window_rows", "CUMULATIVE", "ACCOUNT_TOLERANCE"]

@@ -3,21 +3,32 @@
 
 ``run_case(target, settings, period, DIR, seed=...)`` (used by ``pyctrl neighborhood run`` and
 by the sweep) makes or reuses the scenario, runs ``pyctrl.simulate("neighborhood", ...)`` with
-``params={"scenario": SCENARIO_DIR}`` from the scenario's start to its stop, and writes
+``params={"scenario": SCENARIO_DIR}`` from the start of the warm-up to the period's stop, and
+writes
 
-DIR/metrics.json     :func:`pyctrl.neighborhood.metrics.compute` (plus "strategy", "period")
-DIR/timeseries.npz   every column of the result ("names" and "data"), compressed
-DIR/run.json         the exact target, settings, seed, period, sample period, scenario folder
-                     and the harness' counters, enough to repeat the run, plus the run's
-                     identity and its key (below); written last, so it marks a finished run
+DIR/metrics.json     :func:`pyctrl.neighborhood.metrics.compute` over the evaluation window
+                     only (plus "strategy", "period", "warmup_days")
+DIR/timeseries.npz   every column of the result ("names" and "data") over the window, compressed
+DIR/run.json         the exact target, settings, seed, period, warm-up, sample period, scenario
+                     folder and the harness' counters, enough to repeat the run, plus the run's
+                     identity and its key (below); written last, so it marks a finished run.
+                     "start_time" is where the simulation started (the warm-up's start),
+                     "window_start_time" where the evaluation window starts.
+
+**Warm-up.**  Every run first simulates ``warmup_days`` whole days (default
+:data:`DEFAULT_WARMUP_DAYS`) under the same controller, so that the window starts from a state
+the strategy itself produced instead of the plant's artificial initial one (every tank at
+55 degC, zones at 20 degC); the metrics and the time series cover only the window.  The
+scenario therefore spans warm-up + window (:func:`scenario_period`).  0 is allowed (and
+recorded); a warm-up cannot start before 1 January of the typical year.
 
 Every file is written atomically (:mod:`pyctrl._atomic`): a run killed at any instant leaves
 either the previous file or the complete new one.
 
 A run's *identity* (:func:`run_identity`) is everything that determines its result: the
 controller target, its settings, the seed, the weather file by the SHA-256 of its content,
-the period's start and stop, the sample period and tolerance, the scenario format and the
-pyctrl version.  Its *key* (:func:`run_key`) is a short hash of it.  :func:`check_run` says
+the period's start and stop, the warm-up length, the sample period and tolerance, the
+scenario format and the pyctrl version.  Its *key* (:func:`run_key`) is a short hash of it.  :func:`check_run` says
 whether a folder holds a finished run of a given key whose every file passes a check; the
 sweep redoes any run that does not, and says why.
 
@@ -27,6 +38,7 @@ pyctrl target (pyctrl.targets.BUILTINS, entry points, or "module:Class").  A con
 constructor takes a ``scenario`` setting gets the scenario folder (its perfect predictions)
 unless the settings give one.  The plant calls every controller each 60 s.
 """
+import datetime as _dt
 import hashlib
 import inspect
 import json
@@ -40,7 +52,7 @@ import numpy as np
 from .. import _atomic
 from ..errors import SettingsError
 from . import metrics as _metrics
-from .periods import parse_period
+from .periods import CALENDAR_YEAR, DAY_S, YEAR_DAYS, parse_period
 from .scenario import FORMAT, read_scenario, write_scenario
 from .sweep import METRIC_KEYS
 
@@ -54,6 +66,10 @@ NUMERIC_METRICS = ("consumption_kwh", "pv_curtailed_kwh", "ohmic_loss_kwh", "max
 RUN_FIELDS = ("key", "identity", "strategy", "target", "settings", "period", "seed", "scenario",
               "start_time", "stop_time")
 OUTPUTS = ("timeseries.npz", "metrics.json", "run.json")
+#: Days simulated under the same controller before the evaluation window.
+DEFAULT_WARMUP_DAYS = 4
+#: Longest warm-up accepted (days).
+MAX_WARMUP_DAYS = 60
 
 _hash_cache = {}
 
@@ -87,14 +103,55 @@ def controller_target(strategy, native=True):
     return strategy
 
 
+def check_warmup(warmup_days, period=None):
+    """``warmup_days`` as an int in 0..:data:`MAX_WARMUP_DAYS` that fits before ``period``'s
+    start (when given); a :class:`SettingsError` naming the value otherwise."""
+    if isinstance(warmup_days, bool):
+        warmup_days = None
+    try:
+        w = float(warmup_days)
+    except (TypeError, ValueError):
+        raise SettingsError(f"--warmup-days {warmup_days!r} is not a number of days") from None
+    if not (np.isfinite(w) and w == int(w) and 0 <= w <= MAX_WARMUP_DAYS):
+        raise SettingsError(f"--warmup-days {warmup_days!r}: give a whole number of days from 0 to "
+                            f"{MAX_WARMUP_DAYS} (default {DEFAULT_WARMUP_DAYS})")
+    w = int(w)
+    if period is not None:
+        p = parse_period(period)
+        room = int(p.start // DAY_S)
+        if w > room:
+            raise SettingsError(f"--warmup-days {w}: period {period!r} starts {room} day(s) after 1 January, "
+                                "and a warm-up cannot start before it; give --warmup-days "
+                                f"{room} or less, or a later period")
+    return w
+
+
+def _date(seconds):
+    return _dt.date(CALENDAR_YEAR, 1, 1) + _dt.timedelta(days=int(seconds // DAY_S))
+
+
+def scenario_period(period, warmup_days=DEFAULT_WARMUP_DAYS):
+    """The period the scenario of a run must span: ``period`` itself without warm-up, else
+    "START:END" from ``warmup_days`` before its start to its stop."""
+    w = check_warmup(warmup_days, period)
+    if w == 0:
+        return period
+    p = parse_period(period)
+    if p.start % DAY_S or p.stop % DAY_S:
+        raise SettingsError(f"period {period!r} does not start and end at midnight")
+    end = _dt.date(CALENDAR_YEAR + 1, 1, 1) if p.stop >= YEAR_DAYS * DAY_S else _date(p.stop)
+    return f"{_date(p.start - w * DAY_S).isoformat()}:{end.isoformat()}"
+
+
 def run_identity(target, settings, period, seed=0, weather=None, native=True, rtol=1e-6,
-                 sample_period=SAMPLE_PERIOD_S):
+                 sample_period=SAMPLE_PERIOD_S, warmup_days=DEFAULT_WARMUP_DAYS):
     """Everything that determines a run's result, as a JSON-serialisable dict."""
     from .. import __version__
 
     p = parse_period(period)
     return {"target": controller_target(target, native), "settings": dict(settings or {}),
             "seed": int(seed), "weather": weather_id(weather), "start": p.start, "stop": p.stop,
+            "warmup_days": check_warmup(warmup_days, period),
             "sample_period": float(sample_period), "rtol": float(rtol), "model": MODEL,
             "scenario_format": FORMAT, "pyctrl_version": __version__}
 
@@ -236,7 +293,8 @@ def ensure_scenario(period, seed, directory, weather=None):
         diff = _scenario_mismatch(meta, period, seed, weather)
         if diff:
             raise SettingsError(f"scenario folder {d} is not the scenario of this run: {diff}; "
-                                "give matching --period/--seed/--weather, or another folder")
+                                "give matching --period/--seed/--weather (a run's scenario spans its "
+                                "warm-up too), or another folder")
         return d
     target = d / _slug(period, seed, weather)
     meta, _ = _read_meta(target)
@@ -264,7 +322,8 @@ def _wants_scenario(target):
 # --------------------------------------------------------------------------- one run
 
 def run_case(target, settings, period, directory, seed=0, scenario_dir=None, weather=None,
-             native=True, rtol=1e-6, sample_period=SAMPLE_PERIOD_S, identity=None):
+             native=True, rtol=1e-6, sample_period=SAMPLE_PERIOD_S, identity=None,
+             warmup_days=DEFAULT_WARMUP_DAYS):
     """Run ``target`` on the neighbourhood for ``period`` and write DIR; returns the metrics dict.
 
     Parameters
@@ -287,15 +346,22 @@ def run_case(target, settings, period, directory, seed=0, scenario_dir=None, wea
         Use the C implementation of strategies listed in :data:`NATIVE`.
     identity : dict, optional
         The run's :func:`run_identity` when the caller has it already.
+    warmup_days : int
+        Whole days simulated under the same controller before ``period``; the metrics cover
+        ``period`` only.  The scenario spans both (:func:`scenario_period`).
     """
     from ..simulate import simulate
 
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
+    warmup_days = check_warmup(warmup_days, period)
     if identity is None:
-        identity = run_identity(target, settings, period, seed, weather, native, rtol, sample_period)
+        identity = run_identity(target, settings, period, seed, weather, native, rtol, sample_period,
+                                warmup_days)
     key = run_key(identity)
-    scen_dir = ensure_scenario(period, seed, scenario_dir or out / "scenario", weather)
+    window = parse_period(period)
+    scen_dir = ensure_scenario(scenario_period(period, warmup_days), seed, scenario_dir or out / "scenario",
+                               weather)
     scenario = read_scenario(scen_dir)
     meta = scenario.meta
     resolved = controller_target(target, native)
@@ -306,17 +372,23 @@ def run_case(target, settings, period, directory, seed=0, scenario_dir=None, wea
     record = {"key": key, "identity": identity, "strategy": target, "target": resolved,
               "settings": settings, "period": period, "seed": int(seed),
               "scenario": str(scen_dir.resolve()), "start_time": meta["start"],
-              "stop_time": meta["stop"], "sample_period": float(sample_period), "rtol": rtol,
-              "model": MODEL}
+              "window_start_time": window.start, "stop_time": meta["stop"], "warmup_days": warmup_days,
+              "sample_period": float(sample_period), "rtol": rtol, "model": MODEL}
     t0 = time.perf_counter()
     result = simulate(MODEL, resolved, settings or None, period=sample_period, stop_time=meta["stop"],
                       start_time=meta["start"], rtol=rtol, params={"scenario": str(scen_dir.resolve())})
     wall = time.perf_counter() - t0
-    m = _metrics.compute(result, scenario, wall_s=wall)
-    m.update({"strategy": target, "period": period, "seed": int(seed)})
+    names = list(result.names)
+    m = _metrics.compute(result, scenario, wall_s=wall, window_start=window.start)
+    m.update({"strategy": target, "period": period, "seed": int(seed), "warmup_days": warmup_days})
     record["stats"] = result.stats
+    del scenario
+    # Only the window is kept: what the metrics cover, and a warm-up's days less on disk.
+    rows = _metrics.window_rows(result["time"], window.start)
+    data = result.data[rows]
+    del result  # the full table is the largest object of a run: free it before compressing
     # run.json last: it is what marks the folder as a finished run of this key.
-    _atomic.save_npz(out / "timeseries.npz", names=np.array(result.names), data=result.data)
+    _atomic.save_npz(out / "timeseries.npz", names=np.array(names), data=data)
     _atomic.write_json(out / "metrics.json", m)
     _atomic.write_json(out / "run.json", record)
     try:

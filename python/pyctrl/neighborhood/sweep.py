@@ -29,12 +29,19 @@ The loss-benefit space (the paper's figures 6 and 7), per period, against the re
 run R of that period (the built-in reference strategy, whatever other case is labelled
 "Reference")::
 
-    x = (E_use - E_use(R)) / E_use(R)              relative increase of electricity use
+    x = (E_corr - E_use(R)) / E_use(R)             relative increase of electricity use
     y = (E_loss(R) - E_loss) / E_use(R)            relative reduction of losses
+    E_corr = E_use - (dU - dU(R)) / COP            use corrected for the stored heat
 
-with E_use the neighbourhood's electricity use (heat pumps and households,
-``consumption_kwh``) and E_loss the PV curtailment plus the feeder's ohmic
-losses (``pv_curtailed_kwh + ohmic_loss_kwh``).  Both are divided by the same
+with E_use the neighbourhood's electricity use over the evaluation window (heat pumps
+and households, ``consumption_kwh``), dU the change of the heat stored in tanks, zones
+and slabs over the window (``stored_heat_change_kwh``, > 0 when it ends with more) and
+COP the run's own mean COP (``cop_mean``): a run that ends with less heat stored than
+the reference did has borrowed it, and pays it back at its own COP (E_corr > E_use).
+Each row also has ``consumption_corrected_kwh`` and ``x_uncorrected`` (from E_use);
+``x_basis`` says "corrected", or "uncorrected" where a run or its reference lacks dU
+or COP (then x is the uncorrected figure).  E_loss is the PV curtailment plus the
+feeder's ohmic losses (``pv_curtailed_kwh + ohmic_loss_kwh``).  Both are divided by the same
 quantity, the reference's use, so y - x is the net saving as a fraction of
 it and the diagonal y = x is the status quo: a strategy above it saves more
 than it spends.
@@ -58,7 +65,7 @@ from ..errors import PyctrlError, SettingsError, TargetError
 #: Metric keys every run reports (the neighbourhood's metrics JSON); a finished run has them all.
 METRIC_KEYS = ("consumption_kwh", "hp_kwh", "household_kwh", "pv_produced_kwh", "pv_curtailed_kwh",
                "ohmic_loss_kwh", "self_consumption", "dhw_cold_draws", "zone_deficit_kh", "max_voltage_v",
-               "inverter_trips", "wall_s")
+               "inverter_trips", "wall_s", "stored_heat_change_kwh", "cop_mean")
 PERIODS = ("winter", "summer")
 #: Default per-run time limit (s): a 3-day run takes 2-10 s on one core, a simulated year
 #: a few minutes, so only a hung controller reaches it.
@@ -738,7 +745,9 @@ def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True,
             # Scenarios first, once per period, so that workers only read them.
             scenarios = {}
             for p in dict.fromkeys(period for _, period, *_ in todo):
-                scenarios[p] = nbh_run.ensure_scenario(p, seed, out / "scenarios", weather)
+                # The scenario spans the run's warm-up too (run.scenario_period).
+                scenarios[p] = nbh_run.ensure_scenario(nbh_run.scenario_period(p), seed, out / "scenarios",
+                                                       weather)
             stop.preparing = False
             if stop.signum is not None:
                 raise SweepInterrupted([], stop.signum)
@@ -906,15 +915,33 @@ def add_coordinates(rows):
         use_ref = ref["consumption_kwh"]
         loss_ref = ref["pv_curtailed_kwh"] + ref["ohmic_loss_kwh"]
         loss = r["pv_curtailed_kwh"] + r["ohmic_loss_kwh"]
-        r["x"] = (r["consumption_kwh"] - use_ref) / use_ref
+        corrected = corrected_consumption(r, ref)
+        r["consumption_corrected_kwh"] = corrected
+        r["x_uncorrected"] = (r["consumption_kwh"] - use_ref) / use_ref
+        r["x_basis"] = "uncorrected" if corrected is None else "corrected"
+        r["x"] = r["x_uncorrected"] if corrected is None else (corrected - use_ref) / use_ref
         r["y"] = (loss_ref - loss) / use_ref
     return rows
+
+
+def _finite(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def corrected_consumption(row, ref):
+    """E_use - (dU - dU(ref)) / COP of ``row`` (module docstring), or None when ``row`` or
+    ``ref`` lacks ``stored_heat_change_kwh`` or ``row`` a positive ``cop_mean``."""
+    du, du_ref, cop = row.get("stored_heat_change_kwh"), ref.get("stored_heat_change_kwh"), row.get("cop_mean")
+    if not (_finite(du) and _finite(du_ref) and _finite(cop) and cop > 0 and _finite(row.get("consumption_kwh"))):
+        return None
+    return row["consumption_kwh"] - (du - du_ref) / cop
 
 
 # --------------------------------------------------------------------------- results
 
 SUMMARY_COLUMNS = (("strategy", "period", "label", "number", "target", "key") + METRIC_KEYS
-                   + ("x", "y", "status", "note"))
+                   + ("consumption_corrected_kwh", "x",
+                                                                "x_uncorrected", "x_basis", "y", "status", "note"))
 
 
 def write_summary(rows, out):
@@ -934,7 +961,7 @@ def write_summary(rows, out):
     with _atomic.replacing(out / "summary.csv", "w", newline="") as f:
         f.write(buf.getvalue())
     shown = ("period", "label", "consumption_kwh", "pv_curtailed_kwh", "ohmic_loss_kwh", "max_voltage_v",
-             "inverter_trips", "dhw_cold_draws", "x", "y", "status", "note")
+             "inverter_trips", "dhw_cold_draws", "x", "x_uncorrected", "y", "status", "note")
     lines = ["| " + " | ".join(shown) + " |", "|" + "---|" * len(shown)]
     for r in rows:
         lines.append("| " + " | ".join(_fmt(r.get(k), k).replace("|", "/") for k in shown) + " |")
@@ -945,7 +972,7 @@ def _fmt(v, key):
     if v is None:
         return ""
     if isinstance(v, float):
-        if key in ("x", "y"):
+        if key in ("x", "x_uncorrected", "y"):
             return f"{100 * v:+.2f} %"
         return f"{v:.2f}" if math.isfinite(v) else str(v)
     return str(v)
