@@ -120,3 +120,17 @@ def test_warm_up_cannot_start_before_the_year():
     assert scenario_period("winter", 0) == "winter"
     with pytest.raises(SettingsError, match="starts 3 day"):
         scenario_period("2011-01-04:2011-01-06", 4)
+
+
+@pytest.mark.parametrize("days, match", [("-1", "whole number of days"), ("90", "whole number of days")])
+def test_cli_refuses_a_bad_warm_up_before_building_anything(tmp_path, capsys, days, match):
+    assert main(["neighborhood", "run", "--strategy", "reference", "--period", "winter", "--warmup-days", days,
+                 "--output", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert match in err and "Traceback" not in err and not (tmp_path / "o" / "scenario").exists()
+
+
+def test_cli_refuses_a_warm_up_before_the_year(tmp_path, capsys):
+    assert main(["neighborhood", "run", "--strategy", "reference", "--period", "2011-01-02:2011-01-03",
+                 "--output", str(tmp_path / "o")]) == 2
+    assert "cannot start before it" in capsys.readouterr().err
