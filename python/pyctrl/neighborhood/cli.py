@@ -117,9 +117,6 @@ def _run_configure(p):
     p.add_argument("--warmup-days", type=int, default=None, metavar="DAYS",
                    help="whole days simulated under the same strategy before the period, not counted in "
                         "the metrics (default 4; 0 for none)")
-    p.add_argument("--plant", choices=("c", "modelica"), default="c",
-                   help="c: pyctrl-sim's C plant (default); modelica: PyCtrl.Examples.Neighbourhood.CaseStudy "
-                        "in OpenModelica (compiled once, cached; Python controllers only)")
     p.add_argument("--output", "-o", required=True, metavar="DIR",
                    help="folder for metrics.json, timeseries.npz and run.json")
 
@@ -159,12 +156,9 @@ def _run_run(args):
     # A controller that crashes the process still says where (the Python stack on stderr).
     faulthandler.enable()
     try:
-        run, extra = run_case, {"warmup_days": warmup}
-        if args.plant == "modelica":
-            from .modelica_plant import run_case as run  # the same call on the omc plant
-            extra = {}
-        m = run(args.strategy, args.settings, args.period, out, seed=args.seed,
-                scenario_dir=args.scenario, weather=args.weather, native=not args.python, **extra)
+        m = run_case(args.strategy, args.settings, args.period, out, seed=args.seed,
+                     scenario_dir=args.scenario, weather=args.weather, native=not args.python,
+                     warmup_days=warmup)
     except SimulationError as e:
         why = _settings_failure(str(e))
         if why:
@@ -192,13 +186,7 @@ def _sweep_configure(p):
     p.add_argument("--settings", "-s", type=json_object, default=None, metavar="JSON",
                    help="settings added to every chosen strategy; each name must be one the strategy "
                         "takes, and not one its family varies (delta_T, N, T_max)")
-    seeds = p.add_mutually_exclusive_group()
-    seeds.add_argument("--seed", type=_seed, default=0, help="scenario seed, 0 or more (default 0)")
-    seeds.add_argument("--seeds", default=None, metavar="LIST",
-                       help="several seeds, each its own scenario (occupants and PV), as a list and/or "
-                            "ranges: 0-9, 0,3,5-7; every strategy runs on every seed, runs go into "
-                            "OUTPUT/seed<N>/, and stats.md gives each strategy's mean with its 95 %% "
-                            "interval over seeds and the paper's claims tested on paired differences")
+    p.add_argument("--seed", type=_seed, default=0, help="scenario seed, 0 or more (default 0)")
     p.add_argument("--weather", metavar="FILE", default=None, help="EPW or .mos file (default synthetic)")
     p.add_argument("--dask", metavar="ADDRESS", default=None,
                    help="run on this Dask distributed scheduler (e.g. tcp://127.0.0.1:8786) "
@@ -217,8 +205,6 @@ def _report(rows, out, wall, plots):
     failed = [r for r in rows if r["status"] not in ("ok", "interrupted")]
     skipped = [r for r in rows if r["status"] == "interrupted"]
     text = f"{len(rows) - len(skipped)} runs ({len(failed)} failed) in {wall:.1f} s; summary: {out}/summary.md"
-    if len({r.get("seed") for r in rows}) > 1 and plots is not None:
-        text += f", statistics and claims: {out}/stats.md"
     if plots is not None:
         text += f"; plots: {', '.join(str(p) for p in plots) or 'none'}"
     if skipped:
@@ -249,10 +235,8 @@ def _sweep_run(args):
 
 def _sweep(args, sweep, parse_period, t0):
     from ..errors import PyctrlError
-    from .stats import parse_seeds
 
     try:
-        args.seed_list = parse_seeds(args.seeds) if args.seeds is not None else [args.seed]
         cases = sweep.select_cases(args.strategies, args.settings)
         periods = [p.strip() for p in args.periods.split(",") if p.strip()]
         if not periods:
@@ -279,8 +263,8 @@ def _sweep_and_summarise(args, sweep, cases, periods, t0):
     from ..errors import PyctrlError
 
     try:
-        rows = sweep.execute(cases, periods, args.output, seeds=args.seed_list, dask=args.dask,
-                             workers=args.workers, progress=not args.no_progress, weather=args.weather,
+        rows = sweep.execute(cases, periods, args.output, seed=args.seed, dask=args.dask, workers=args.workers,
+                             progress=not args.no_progress, weather=args.weather,
                              run_timeout=args.run_timeout)
     except sweep.SweepInterrupted as e:
         try:
@@ -298,14 +282,7 @@ def _sweep_and_summarise(args, sweep, cases, periods, t0):
     wall = time.perf_counter() - t0
     try:
         sweep.write_summary(rows, args.output)
-        if len(args.seed_list) > 1:  # means with intervals over seeds, and the claims
-            from .plots import plot_loss_benefit_stats
-            from .stats import write_stats
-
-            summary, _ = write_stats(rows, args.output, args.seed_list)
-            plots = plot_loss_benefit_stats(summary, args.output, args.seed_list)
-        else:
-            plots = sweep.plot(rows, args.output)
+        plots = sweep.plot(rows, args.output)
     except OSError as e:
         return _fail("sweep", f"cannot write the summary into {args.output}: {e}", EXIT_FAILED)
     failed = _report(rows, args.output, wall, plots)
