@@ -8,7 +8,11 @@ scenario is synthetic (a clear-sky-like PV bell, constant household load) so
 the benchmark runs without the scenario generator; tank temperatures follow
 a crude plant so that the bounds P_m, P_M and the active constraints change
 from step to step as they would in a run.  Also reported: the exchanges
-between two plans (the device agents reacting to their own tanks).
+between two plans (the device agents reacting to their own tanks), the OSQP
+iterations per plan and the fallbacks.  The model and power map are those
+identified on the synthetic winter week before the study period (seed 0,
+pyctrl.neighborhood.identification), given as settings so that the
+benchmark needs no plant run.
 
     python bench/mpc_step.py [--steps 300]
 """
@@ -28,6 +32,8 @@ from pyctrl.mpc import write_scenario  # noqa: E402
 from pyctrl.neighborhood.interface import N_DWELLINGS, pack_measurements  # noqa: E402
 
 START = 76 * 86400.0
+#: identify_plant("winter", 0): a, c of (2) and the DHW power map (b0, b_T_out, b_T_bottom, b_T_top).
+FITTED = {"a": -7.313e-4, "c": 8.522e-6, "p_dhw": [109.7, -25.17, 15.43, 10.94]}
 
 
 def make_scenario(d, days):
@@ -40,14 +46,14 @@ def make_scenario(d, days):
 
 
 def bench(scen, N, steps):
-    c = MarketMPC(scenario=str(scen), N=N)
+    c = MarketMPC(scenario=str(scen), N=N, **FITTED)
     rng = np.random.default_rng(0)
     T = rng.uniform(53.0, 58.0, N_DWELLINGS)
     plan_times, hold_times = [], []
     t = START
     for _ in range(steps):
         for k in range(15):
-            u = pack_measurements(N_DWELLINGS, time=t, T_out=6.0, T_top=T)
+            u = pack_measurements(N_DWELLINGS, time=t, T_out=6.0, T_top=T, T_bottom=T - 12.0)
             t0 = time.perf_counter()
             y = c.exchange(t, u)
             dt = time.perf_counter() - t0
@@ -70,6 +76,8 @@ def main():
             print(f"N={N:3d}: control step median {statistics.median(ms):.3f} ms, "
                   f"p90 {np.percentile(ms, 90):.3f} ms, max {max(ms):.3f} ms over {len(ms)} steps; "
                   f"between plans median {1e6 * statistics.median(hold):.1f} us; "
+                  f"OSQP iterations median {np.median(c.qp.stats['iterations']):.0f}, "
+                  f"max {max(c.qp.stats['iterations'])}; "
                   f"fallbacks {c.stats['fallbacks']}/{c.stats['plans']}")
 
 

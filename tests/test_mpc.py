@@ -246,9 +246,13 @@ def test_hardest_recorded_qps_solve_without_fallback(path):
     assert r.info.status_val == osqp.SolverStatus.OSQP_SOLVED, (path.name, r.info.status)
     x, y = r.x, r.y
     Ax = qp["A"] @ x
-    scale = max(1.0, float(np.max(np.abs(qp["q"]))))
-    assert np.max(np.abs(qp["P"] @ x + qp["q"] + qp["A"].T @ y)) < 1e-3 * scale   # stationarity
-    assert np.all(Ax >= qp["l"] - 1e-3) and np.all(Ax <= qp["u"] + 1e-3)          # feasibility
+    # OSQP's own termination test, at twice its tolerances (eps_abs + eps_rel * scale).
+    ea, er = 2 * DEFAULT_SETTINGS["eps_abs"], 2 * DEFAULT_SETTINGS["eps_rel"]
+    Px, Aty = qp["P"] @ x, qp["A"].T @ y
+    dual = max(np.max(np.abs(Px)), np.max(np.abs(Aty)), np.max(np.abs(qp["q"])))
+    assert np.max(np.abs(Px + qp["q"] + Aty)) < ea + er * dual                     # stationarity
+    tol = ea + er * np.max(np.abs(Ax))
+    assert np.all(Ax >= qp["l"] - tol) and np.all(Ax <= qp["u"] + tol)             # feasibility
 
 
 def test_hardest_qps_are_kept_and_written(tmp_path):

@@ -59,8 +59,11 @@ from .model import AggregatedModel
 _SOLVED = osqp.SolverStatus.OSQP_SOLVED
 
 #: OSQP settings used unless overridden; polishing makes the active set exact,
-#: which keeps u_0 on its bounds when the bounds bind.
-DEFAULT_SETTINGS = dict(eps_abs=1e-5, eps_rel=1e-5, max_iter=20000, polishing=True, verbose=False,
+#: which keeps u_0 on its bounds when the bounds bind.  eps 1e-4 is 0.1 W on u
+#: (the clearing's step is a whole heat pump, ~1 kW) and 2e-5 K on theta; at
+#: 1e-5 the hardest QPs of the case study took up to 4775 iterations (above the
+#: former max_iter 4000), at 1e-4 225-1200 (tests/fixtures/mpc_qps).
+DEFAULT_SETTINGS = dict(eps_abs=1e-4, eps_rel=1e-4, max_iter=20000, polishing=True, verbose=False,
                         warm_starting=True)
 
 
