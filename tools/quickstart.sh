@@ -3,7 +3,10 @@
 # The main job: install and build pyctrl, then run the paper's case study —
 # every DHW control strategy (reference, Clock_DHW, VGrid_var, MPC12, MPC24)
 # on the 33-dwelling neighbourhood in the winter and summer periods — and
-# place them in the loss-benefit space.  About 2 minutes on 2 cores.
+# place them in the loss-benefit space, for ONE occupant seed (seed 0) so that the
+# main job stays under 5 minutes on 2 cores.  The statistics over seeds (means with 95 %
+# intervals, the paper's claims on paired differences) need several seeds:
+#   pyctrl neighborhood sweep --seeds 0-9 --output DIR     (or bench/seed_sweep.py)
 #
 #   bash tools/quickstart.sh [OUTPUT_DIR]          (default out/)
 #   PYCTRL_WEATHER=/path/uccle.mos bash tools/quickstart.sh   (real weather; default: synthetic)
@@ -26,10 +29,12 @@ pyctrl-sim "${common[@]}" --controller native:hysteresis --output "$out/hysteres
 
 weather=()
 if [ -n "${PYCTRL_WEATHER:-}" ]; then weather=(--weather "$PYCTRL_WEATHER"); fi
-say "case study: the full sweep, both periods (${PYCTRL_WEATHER:-synthetic weather})"
-pyctrl neighborhood sweep --output "$out/case_study" "${weather[@]}"
+say "case study: the full sweep, both periods, seed 0 only (${PYCTRL_WEATHER:-synthetic weather})"
+pyctrl neighborhood sweep --seed 0 --output "$out/case_study" "${weather[@]}"
 pyctrl neighborhood plot-day "$out/case_study/winter/Reference" --output "$out/case_study/neighbourhood_day.png"
 echo
 cat "$out/case_study/summary.md"
 echo
 say "results in $out/case_study (summary.md, loss_benefit_winter.png, loss_benefit_summer.png)"
+say "one seed only: for means and 95 % intervals over seeds, and the paper's claims tested, run"
+say "  pyctrl neighborhood sweep --seeds 0-9 --output DIR   (DIR/stats.md)"

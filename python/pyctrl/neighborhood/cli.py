@@ -205,6 +205,8 @@ def _report(rows, out, wall, plots):
     failed = [r for r in rows if r["status"] not in ("ok", "interrupted")]
     skipped = [r for r in rows if r["status"] == "interrupted"]
     text = f"{len(rows) - len(skipped)} runs ({len(failed)} failed) in {wall:.1f} s; summary: {out}/summary.md"
+    if len({r.get("seed") for r in rows}) > 1 and plots is not None:
+        text += f", statistics and claims: {out}/stats.md"
     if plots is not None:
         text += f"; plots: {', '.join(str(p) for p in plots) or 'none'}"
     if skipped:
@@ -235,8 +237,10 @@ def _sweep_run(args):
 
 def _sweep(args, sweep, parse_period, t0):
     from ..errors import PyctrlError
+    from .stats import parse_seeds
 
     try:
+        args.seed_list = parse_seeds(args.seeds) if args.seeds is not None else [args.seed]
         cases = sweep.select_cases(args.strategies, args.settings)
         periods = [p.strip() for p in args.periods.split(",") if p.strip()]
         if not periods:
@@ -263,8 +267,8 @@ def _sweep_and_summarise(args, sweep, cases, periods, t0):
     from ..errors import PyctrlError
 
     try:
-        rows = sweep.execute(cases, periods, args.output, seed=args.seed, dask=args.dask, workers=args.workers,
-                             progress=not args.no_progress, weather=args.weather,
+        rows = sweep.execute(cases, periods, args.output, seeds=args.seed_list, dask=args.dask,
+                             workers=args.workers, progress=not args.no_progress, weather=args.weather,
                              run_timeout=args.run_timeout)
     except sweep.SweepInterrupted as e:
         try:
@@ -282,7 +286,14 @@ def _sweep_and_summarise(args, sweep, cases, periods, t0):
     wall = time.perf_counter() - t0
     try:
         sweep.write_summary(rows, args.output)
-        plots = sweep.plot(rows, args.output)
+        if len(args.seed_list) > 1:  # means with intervals over seeds, and the claims
+            from .plots import plot_loss_benefit_stats
+            from .stats import write_stats
+
+            summary, _ = write_stats(rows, args.output, args.seed_list)
+            plots = plot_loss_benefit_stats(summary, args.output, args.seed_list)
+        else:
+            plots = sweep.plot(rows, args.output)
     except OSError as e:
         return _fail("sweep", f"cannot write the summary into {args.output}: {e}", EXIT_FAILED)
     failed = _report(rows, args.output, wall, plots)

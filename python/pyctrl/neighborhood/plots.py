@@ -86,3 +86,67 @@ def plot_day(run_dir, output, day=None, title=None):
     finally:
         plt.close(fig)
     return Path(output)
+
+
+_COLOURS = {"Reference": "black", "Clock_DHW": "tab:orange", "VGrid_var": "tab:green", "MPC12": "tab:blue",
+            "MPC24": "tab:red"}
+
+
+def plot_loss_benefit_stats(summary, out, seeds, suffix=""):
+    """One PNG per period, OUT/loss_benefit_<period><suffix>.png, from
+    :func:`pyctrl.neighborhood.stats.summarise`: left, the loss-benefit space with each
+    strategy's mean over seeds and its 95 % t-interval in x and in y as error bars; right, the
+    net saving y - x with its interval, strategy by strategy (merged identical runs once)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .._atomic import savefig
+
+    paths = []
+    for period in dict.fromkeys(e["period"] for e in summary):
+        pts = [e for e in summary if e["period"] == period and e["x"] is not None]
+        if not pts:
+            continue
+        fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 5.2), gridspec_kw={"width_ratios": [1.15, 1]})
+        vals = [100 * e[k] for e in pts for k in ("x", "y")]
+        lo, hi = min(0.0, *vals), max(0.5, *vals)
+        pad = 0.08 * (hi - lo)
+        ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], color="0.6", lw=1, ls="--", label="status quo")
+        seen = set()
+        for e in pts:
+            c = "black" if e["reference"] else _COLOURS.get(e["strategy"], "tab:purple")
+            lab = e["strategy"] if e["strategy"] not in seen else None
+            seen.add(e["strategy"])
+            xe = None if e["x_half"] is None else 100 * e["x_half"]
+            ye = None if e["y_half"] is None else 100 * e["y_half"]
+            ax.errorbar(100 * e["x"], 100 * e["y"], xerr=xe, yerr=ye, fmt="o", ms=6, color=c, ecolor=c,
+                        elinewidth=0.8, capsize=2, alpha=0.9, label=lab, zorder=3)
+            if e.get("number") is not None and not e["reference"]:
+                text = e["label"].split(" ", 1)[1].split("=", 1)[1] if len(e["members"]) > 1 else f"{e['number']:g}"
+                ax.annotate(text, (100 * e["x"], 100 * e["y"]), textcoords="offset points", xytext=(5, 4),
+                            fontsize=7, color=c)
+        ax.set_xlabel("x: relative increase of electricity use (% of reference use)")
+        ax.set_ylabel("y: relative reduction of curtailment + ohmic losses (%)")
+        ax.set_title(f"{period}: mean over {len(seeds)} seeds, 95 % t-intervals")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+        rest = [e for e in pts if not e["reference"]]
+        ypos = list(range(len(rest)))[::-1]
+        for yp, e in zip(ypos, rest):
+            c = _COLOURS.get(e["strategy"], "tab:purple")
+            err = None if e["net_half"] is None else 100 * e["net_half"]
+            bx.errorbar(100 * e["net"], yp, xerr=err, fmt="o", color=c, ecolor=c, capsize=3)
+        bx.axvline(0.0, color="0.6", ls="--", lw=1)
+        bx.set_yticks(ypos)
+        bx.set_yticklabels([e["label"] for e in rest], fontsize=7)
+        bx.set_xlabel("net saving y - x (% of reference use), mean ± 95 % interval")
+        bx.grid(alpha=0.3, axis="x")
+        fig.tight_layout()
+        path = Path(out) / f"loss_benefit_{period}{suffix}.png"
+        try:
+            savefig(fig, path, dpi=100)
+        finally:
+            plt.close(fig)
+        paths.append(path)
+    return paths

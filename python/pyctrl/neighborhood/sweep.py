@@ -251,9 +251,25 @@ def run_dir(out, period, case, seed=0, weather=None, key=None):
     return Path(out) / re.sub(r"[^A-Za-z0-9_.:-]+", "_", period) / f"{case.slug}-{key}"
 
 
-def _base_row(case, period):
-    return {"strategy": case.strategy, "period": period, "label": case.label, "number": case.number,
-            "target": case.target, "reference": case.is_reference, "note": ""}
+def _base_row(case, period, seed=None):
+    return {"strategy": case.strategy, "period": period, "seed": seed, "label": case.label,
+            "number": case.number, "target": case.target, "reference": case.is_reference, "note": ""}
+
+
+#: MPC diagnostics (metrics.json "mpc", :meth:`MarketMPC.diagnostics`) copied into a row as
+#: ``mpc_<name>``: what the statistics merge identical runs on and the summary reports.
+MPC_ROW_KEYS = ("commands_sha256", "upper_bound_plans", "lower_bound_plans", "fallbacks", "plans",
+                "qp_iterations_median", "qp_iterations_max", "bias_mean_k", "bias_std_k",
+                "delivered_over_cleared", "theta_pred_max_c")
+
+
+def _metric_values(metrics):
+    """A row's metric columns from a run's metrics.json."""
+    row = {k: metrics.get(k) for k in METRIC_KEYS}
+    mpc = metrics.get("mpc")
+    if isinstance(mpc, dict):
+        row.update({f"mpc_{k}": mpc.get(k) for k in MPC_ROW_KEYS})
+    return row
 
 
 def _error_text(e):
@@ -271,13 +287,13 @@ def run_one(case, period, out, seed, scenario_dir, weather=None, key=None):
     directory = run_dir(out, period, case, key=key)
     directory.mkdir(parents=True, exist_ok=True)
     _atomic.remove_temporaries(directory)
-    row = _base_row(case, period)
+    row = _base_row(case, period, int(seed))
     row.update({"key": key, "dir": str(directory)})
     t0 = time.perf_counter()
     try:
         metrics = nbh_run.run_case(case.target, case.settings, period, directory, seed=seed,
                                    scenario_dir=scenario_dir, weather=weather, identity=identity)
-        row.update({k: metrics.get(k) for k in METRIC_KEYS})
+        row.update(_metric_values(metrics))
         row["status"] = "ok"
     except BaseException as e:  # a failed run must not take the others down
         if isinstance(e, KeyboardInterrupt):
@@ -305,8 +321,8 @@ def _completed(case, period, out, seed, weather, key):
     why, record, metrics = nbh_run.check_run(d, key or d.name.rsplit("-", 1)[1])
     if why:
         return None, why
-    row = _base_row(case, period)
-    row.update({k: metrics.get(k) for k in METRIC_KEYS})
+    row = _base_row(case, period, int(seed))
+    row.update(_metric_values(metrics))
     row.update({"status": "ok", "key": record["key"], "dir": str(d)})
     return row, ""
 
@@ -576,11 +592,11 @@ class _Worker:
         spec = self.spec
         case = Case(**spec["case"])
         d = Path(spec["dir"])
-        row = _base_row(case, spec["period"])
+        row = _base_row(case, spec["period"], spec["seed"])
         row.update({"key": spec["key"], "dir": str(d), "note": spec.get("note", "")})
         why, record, metrics = nbh_run.check_run(d, spec["key"])
         if rc == 0 and not why:
-            row.update({k: metrics.get(k) for k in METRIC_KEYS})
+            row.update(_metric_values(metrics))
             row["status"] = "ok"
             self._drop_crash_log(d)
             return row
@@ -626,8 +642,8 @@ class _Worker:
         why, _, metrics = nbh_run.check_run(self.spec["dir"], self.spec["key"])
         if why:
             return None
-        row = _base_row(Case(**self.spec["case"]), self.spec["period"])
-        row.update({k: metrics.get(k) for k in METRIC_KEYS})
+        row = _base_row(Case(**self.spec["case"]), self.spec["period"], self.spec["seed"])
+        row.update(_metric_values(metrics))
         row.update({"key": self.spec["key"], "dir": self.spec["dir"], "note": self.spec.get("note", ""),
                     "status": "ok"})
         return row
@@ -703,9 +719,71 @@ def check_output_dir(out):
     return out
 
 
+def seed_dir(out, seed, seeds):
+    """Where a seed's runs live: ``OUT`` itself when the sweep has one seed (the layout of a
+    single-seed sweep), else ``OUT/seed<N>`` (``OUT/seed<N>/<period>/<label>-<key>``)."""
+    return Path(out) if len(seeds) == 1 else Path(out) / f"seed{int(seed)}"
+
+
+def _prepare_seed(seed, periods, root, weather, identify):
+    """The scenario folder of every period of one seed, in this order, and (for the periods in
+    ``identify``) the MPC's identification, which then sits in its cache for the workers.
+
+    One seed's periods go one after another: they share its PV sizing, which the first one
+    computes and caches (:mod:`pyctrl.neighborhood.sizing`), so that running two of them at once
+    would only do it twice."""
+    from . import run as nbh_run
+
+    folders = {}
+    for p in periods:
+        # The scenario spans the run's warm-up too (run.scenario_period).
+        folders[p] = str(nbh_run.ensure_scenario(nbh_run.scenario_period(p), seed, root, weather))
+        if p in identify and hasattr(nbh_run, "identification_for"):
+            nbh_run.identification_for(p, seed, folders[p], weather)
+    return folders
+
+
+def _prepare(seeds, periods_of, root, weather, identify_of, workers):
+    """{(period, seed): scenario folder}, the seeds prepared in parallel (``workers`` processes)
+    when there are several.  A stop (SIGINT/SIGTERM) ends the helper processes at once."""
+    jobs = [s for s in seeds if periods_of.get(s)]
+    if len(jobs) <= 1 or (workers or os.cpu_count() or 1) <= 1:
+        return {(p, s): f for s in jobs
+                for p, f in _prepare_seed(s, periods_of[s], root, weather, identify_of.get(s, [])).items()}
+    import concurrent.futures as cf
+    import multiprocessing as mp
+
+    found = {}
+    ex = cf.ProcessPoolExecutor(max_workers=min(workers or os.cpu_count() or 1, len(jobs)),
+                                mp_context=mp.get_context("fork"))
+    try:
+        futs = {ex.submit(_prepare_seed, s, periods_of[s], root, weather, identify_of.get(s, [])): s
+                for s in jobs}
+        for f in cf.as_completed(futs):
+            found.update({(p, futs[f]): d for p, d in f.result().items()})
+    except BaseException:
+        for proc in list((getattr(ex, "_processes", None) or {}).values()):  # no helper outlives a stop
+            with contextlib.suppress(Exception):
+                proc.kill()
+        ex.shutdown(wait=False, cancel_futures=True)
+        raise
+    ex.shutdown()
+    return found
+
+
+def _wants_identification(case):
+    from . import run as nbh_run
+
+    return getattr(nbh_run, "identifies", lambda t: False)(case.target)
+
+
 def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True, weather=None,
-            run_timeout=DEFAULT_RUN_TIMEOUT_S):
-    """Run every (case, period) not yet done in ``out``; return all summary rows.
+            run_timeout=DEFAULT_RUN_TIMEOUT_S, seeds=None):
+    """Run every (case, period, seed) not yet done in ``out``; return all summary rows.
+
+    seeds : list of seeds (each its own scenario: occupants and the PV sized on them), or None
+           for ``[seed]``.  With more than one, each seed's runs go into ``OUT/seed<N>/``
+           (:func:`seed_dir`); the scenarios of all seeds share ``OUT/scenarios``.
 
     dask : address of a Dask scheduler ("tcp://127.0.0.1:8786"), a distributed.Client,
            or None for local worker processes, ``workers`` at a time (default: every core).
@@ -718,8 +796,11 @@ def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True,
     from . import run as nbh_run
     if workers is not None and (isinstance(workers, bool) or int(workers) < 1):
         raise SettingsError(f"workers must be a positive number of processes, got {workers!r}")
-    if int(seed) < 0:
-        raise SettingsError(f"seed must be 0 or more, got {seed!r}")
+    seeds = [int(seed)] if seeds is None else sorted({int(s) for s in seeds})
+    if not seeds:
+        raise SettingsError("no seed to run")
+    if any(s < 0 for s in seeds):
+        raise SettingsError(f"seed must be 0 or more, got {min(seeds)!r}")
     if run_timeout is not None and run_timeout < 0:
         raise SettingsError(f"run timeout must be 0 (none) or more seconds, got {run_timeout!r}")
     if not cases:
@@ -731,38 +812,43 @@ def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True,
     with hold(out), _Stop() as stop:
         rows, todo, bar = [], [], None
         try:
-            for period in periods:
-                for case in cases:
-                    identity = run_identity(case, period, seed, weather)
-                    key = nbh_run.run_key(identity)
-                    d = run_dir(out, period, case, key=key)
-                    done, why = _completed(case, period, out, seed, weather, key)
-                    if done:
-                        rows.append(done)
-                    else:
-                        todo.append((case, period, key, d, _why_redone(d, why, identity)))
+            for s in seeds:
+                s_out = seed_dir(out, s, seeds)
+                for period in periods:
+                    for case in cases:
+                        identity = run_identity(case, period, s, weather)
+                        key = nbh_run.run_key(identity)
+                        d = run_dir(s_out, period, case, key=key)
+                        done, why = _completed(case, period, s_out, s, weather, key)
+                        if done:
+                            rows.append(done)
+                        else:
+                            todo.append((case, period, s, key, d, _why_redone(d, why, identity)))
             bar = _Progress(len(todo), len(rows), enabled=progress)
-            # Scenarios first, once per period, so that workers only read them.
-            scenarios = {}
-            for p in dict.fromkeys(period for _, period, *_ in todo):
-                # The scenario spans the run's warm-up too (run.scenario_period).
-                scenarios[p] = nbh_run.ensure_scenario(nbh_run.scenario_period(p), seed, out / "scenarios",
-                                                       weather)
+            # Scenarios (and the MPC's identification) first, once per period and seed, so that
+            # workers only read them; the seeds in parallel.
+            periods_of, identify_of = {}, {}
+            for case, period, s, *_ in todo:
+                periods_of.setdefault(s, {})[period] = None
+                if _wants_identification(case):
+                    identify_of.setdefault(s, {})[period] = None
+            scenarios = _prepare(seeds, {s: list(v) for s, v in periods_of.items()}, out / "scenarios", weather,
+                                 {s: list(v) for s, v in identify_of.items()}, workers if dask is None else 1)
             stop.preparing = False
             if stop.signum is not None:
                 raise SweepInterrupted([], stop.signum)
-            specs = [{"case": asdict(case), "period": period, "out": str(out), "seed": int(seed),
-                      "scenario": str(scenarios[period]), "weather": weather,
+            specs = [{"case": asdict(case), "period": period, "out": str(seed_dir(out, s, seeds)), "seed": s,
+                      "scenario": str(scenarios[(period, s)]), "weather": weather,
                       "key": key, "dir": str(d), "note": note}
-                     for case, period, key, d, note in todo]
+                     for case, period, s, key, d, note in todo]
             if specs:
                 dispatch = _dispatch_dask if dask is not None else _dispatch_local
                 rows += dispatch(specs, dask if dask is not None else workers, run_timeout or None, bar, stop)
         except SweepInterrupted as e:
             rows += e.rows
             done_keys = {r.get("key") for r in rows}
-            rows += [dict(_base_row(case, period), key=key, dir=str(d), status="interrupted", note="not run")
-                     for case, period, key, d, _ in todo if key not in done_keys]
+            rows += [dict(_base_row(case, period, s), key=key, dir=str(d), status="interrupted", note="not run")
+                     for case, period, s, key, d, _ in todo if key not in done_keys]
             _link_latest(rows)
             raise SweepInterrupted(_ordered(rows, cases, periods), e.signum) from None
         finally:
@@ -793,7 +879,7 @@ def _link_latest(rows):
 
 def _ordered(rows, cases, periods):
     order = {(c.label, p): i for i, (p, c) in enumerate((p, c) for p in periods for c in cases)}
-    rows.sort(key=lambda r: order.get((r["label"], r["period"]), len(order)))
+    rows.sort(key=lambda r: (r.get("seed") or 0, order.get((r["label"], r["period"]), len(order))))
     add_coordinates(rows)
     return rows
 
@@ -851,7 +937,7 @@ def _dispatch_dask(specs, dask, timeout, bar, stop):
                         row = fut.result()
                     except Exception as e:  # the Dask worker itself died (KilledWorker), cancelled...
                         case = Case(**spec["case"])
-                        row = dict(_base_row(case, spec["period"]), key=spec["key"], dir=spec["dir"],
+                        row = dict(_base_row(case, spec["period"], spec["seed"]), key=spec["key"], dir=spec["dir"],
                                    status=f"{case.target}: Dask task failed: {_error_text(e)}"[:500])
                     rows.append(row)
                     bar.update(row)
@@ -904,11 +990,11 @@ def add_coordinates(rows):
     first finished run of the built-in reference (``row["reference"]``), never a row that is
     only labelled so."""
     refs = {}
-    for r in rows:
+    for r in rows:  # per period and seed: each seed is its own scenario
         if r.get("reference") and _usable(r) and r["consumption_kwh"] > 0:
-            refs.setdefault(r["period"], r)
+            refs.setdefault((r["period"], r.get("seed")), r)
     for r in rows:
-        ref = refs.get(r["period"])
+        ref = refs.get((r["period"], r.get("seed")))
         r["x"] = r["y"] = None
         if ref is None or not _usable(r):
             continue
@@ -939,8 +1025,8 @@ def corrected_consumption(row, ref):
 
 # --------------------------------------------------------------------------- results
 
-SUMMARY_COLUMNS = (("strategy", "period", "label", "number", "target", "key") + METRIC_KEYS
-                   + ("consumption_corrected_kwh", "x",
+SUMMARY_COLUMNS = (("strategy", "period", "seed", "label", "number", "target", "key") + METRIC_KEYS
+                   + tuple(f"mpc_{k}" for k in MPC_ROW_KEYS) + ("consumption_corrected_kwh", "x",
                                                                 "x_uncorrected", "x_basis", "y", "status", "note"))
 
 
@@ -960,7 +1046,7 @@ def write_summary(rows, out):
         w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in SUMMARY_COLUMNS})
     with _atomic.replacing(out / "summary.csv", "w", newline="") as f:
         f.write(buf.getvalue())
-    shown = ("period", "label", "consumption_kwh", "pv_curtailed_kwh", "ohmic_loss_kwh", "max_voltage_v",
+    shown = ("period", "seed", "label", "consumption_kwh", "pv_curtailed_kwh", "ohmic_loss_kwh", "max_voltage_v",
              "inverter_trips", "dhw_cold_draws", "x", "x_uncorrected", "y", "status", "note")
     lines = ["| " + " | ".join(shown) + " |", "|" + "---|" * len(shown)]
     for r in rows:

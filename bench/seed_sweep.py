@@ -1,0 +1,142 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""The case study over many occupant seeds, both periods and both weather sets, timed.
+
+    python bench/seed_sweep.py --output DIR [--seeds 0-9] [--weathers synthetic,FILE.mos]
+                               [--periods winter,summer] [--delta-ts 2,4,6,8,10] [--ks 0,2,4,6,8]
+                               [--workers N] [--docs]
+
+For each weather set it runs ``pyctrl neighborhood sweep --seeds ...`` (the same
+:func:`pyctrl.neighborhood.sweep.execute`: runs are keyed and reused, so a second call only
+does what is missing) into DIR/<weather>/, and writes there summary.csv (every run), stats.md /
+stats.csv (each strategy's mean and 95 % t-interval over seeds, identical runs merged),
+claims.csv (the paper's claims on paired differences) and loss_benefit_<period>.png.
+DIR/bench.json holds the wall and CPU time of each weather set and of the whole (the CPU
+time of the runs is their child processes').
+
+``--docs`` also writes docs/case_study_<weather>.md (synthetic, uccle) and the plots into
+docs/img/loss_benefit_<period>[_uccle].png, the files the README's case-study section shows.
+The default Uccle file is ../shared/data/weather/BEL_VLG_Uccle.064470_TMYx.2007-2021.mos
+next to the repository; it is skipped with a message when absent.
+"""
+import argparse
+import json
+import os
+import resource
+import shutil
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "python"))
+
+UCCLE = ROOT.parent / "shared" / "data" / "weather" / "BEL_VLG_Uccle.064470_TMYx.2007-2021.mos"
+
+
+def _numbers(text):
+    return tuple(float(v) for v in text.split(",") if v.strip())
+
+
+def _name(weather):
+    return "synthetic" if weather == "synthetic" else ("uccle" if "uccle" in Path(weather).name.lower()
+                                                       else Path(weather).stem)
+
+
+def _cpu_children():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def _cpu_self():
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
+def main(argv=None):
+    from pyctrl.errors import PyctrlError
+    from pyctrl.neighborhood import plots, stats, sweep
+    from pyctrl.neighborhood.run import DEFAULT_WARMUP_DAYS
+
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--output", "-o", required=True, metavar="DIR")
+    ap.add_argument("--seeds", default="0-9", help="seed list or ranges (default 0-9)")
+    ap.add_argument("--weathers", default=None,
+                    help="comma-separated: synthetic and/or weather files (default: synthetic and the Uccle .mos)")
+    ap.add_argument("--periods", default="winter,summer")
+    ap.add_argument("--delta-ts", default="2,4,6,8,10", help="Clock_DHW and VGrid_var delta T (K)")
+    ap.add_argument("--ks", default="0,2,4,6,8", help="MPC upper comfort bound 60 + k")
+    ap.add_argument("--strategies", default=None,
+                    help="families to keep (reference,clock_dhw,vgrid_var,mpc12,mpc24; default all)")
+    ap.add_argument("--workers", type=int, default=None, help="worker processes (default one per core)")
+    ap.add_argument("--docs", action="store_true", help="write docs/case_study_*.md and docs/img/loss_benefit_*.png")
+    args = ap.parse_args(argv)
+
+    try:
+        seeds = stats.parse_seeds(args.seeds)
+    except PyctrlError as e:
+        print(f"seed_sweep: {e}", file=sys.stderr)
+        return 2
+    weathers = [w.strip() for w in args.weathers.split(",")] if args.weathers else ["synthetic", str(UCCLE)]
+    kept = []
+    for w in weathers:
+        if w != "synthetic" and not Path(w).is_file():
+            print(f"seed_sweep: weather file {w} not found; that set is skipped", file=sys.stderr)
+            continue
+        kept.append(w)
+    cases = sweep.default_cases(_numbers(args.delta_ts), _numbers(args.ks))
+    if args.strategies:
+        fams = {s.strip().lower() for s in args.strategies.split(",")}
+        cases = [c for c in cases if c.strategy.lower() in fams]
+    periods = [p.strip() for p in args.periods.split(",") if p.strip()]
+    out = Path(args.output)
+    out.mkdir(parents=True, exist_ok=True)
+    report = {"seeds": seeds, "periods": periods, "cases": [c.label for c in cases], "workers": args.workers,
+              "cores": os.cpu_count(), "sets": {}}
+    t_all, cpu_all = time.perf_counter(), _cpu_children() + _cpu_self()
+    status = 0
+    for w in kept:
+        name = _name(w)
+        folder = out / name
+        t0, c0 = time.perf_counter(), _cpu_children() + _cpu_self()
+        print(f"seed_sweep: {name}: {len(cases)} strategies x {len(periods)} periods x {len(seeds)} seeds "
+              f"= {len(cases) * len(periods) * len(seeds)} runs", flush=True)
+        try:
+            rows = sweep.execute(cases, periods, folder, seeds=seeds, workers=args.workers, progress=False,
+                                 weather=None if w == "synthetic" else w)
+        except sweep.SweepInterrupted as e:
+            sweep.write_summary(e.rows, folder)
+            print(f"seed_sweep: stopped by {e}; finished runs kept in {folder}", file=sys.stderr)
+            return 128 + e.signum
+        wall, cpu = time.perf_counter() - t0, _cpu_children() + _cpu_self() - c0
+        sweep.write_summary(rows, folder)
+        summary, claim_rows = stats.write_stats(rows, folder, seeds)
+        pngs = plots.plot_loss_benefit_stats(summary, folder, seeds)
+        failed = [r for r in rows if r.get("status") != "ok"]
+        status = status or (1 if failed else 0)
+        report["sets"][name] = {"weather": w, "runs": len(rows), "failed": len(failed), "wall_s": wall,
+                                "cpu_s": cpu}
+        print(f"seed_sweep: {name}: {len(rows)} runs ({len(failed)} failed) in {wall:.0f} s wall, {cpu:.0f} s CPU",
+              flush=True)
+        if args.docs:
+            suffix = "" if name == "synthetic" else f"_{name}"
+            img = ROOT / "docs" / "img"
+            img.mkdir(parents=True, exist_ok=True)
+            for p in pngs:
+                shutil.copyfile(p, img / f"{p.stem}{suffix}.png")
+            head = (f"# Case study over {len(seeds)} seeds, {name} weather\n\n"
+                    f"Made by `python bench/seed_sweep.py --seeds {args.seeds} --weathers {w if name == 'synthetic' else Path(w).name}"
+                    f" --delta-ts {args.delta_ts} --ks {args.ks}` ({len(rows)} runs, {len(failed)} failed, "
+                    f"{wall:.0f} s wall on {os.cpu_count()} cores). Every run: {DEFAULT_WARMUP_DAYS} days of warm-up under the same "
+                    "strategy, then the 3-day window; x is the use corrected for the stored-heat change "
+                    "(README), PV sized on each seed's own plant.\n\n")
+            (ROOT / "docs" / f"case_study_{name}.md").write_text(head + (folder / "stats.md").read_text())
+    report["wall_s"] = time.perf_counter() - t_all
+    report["cpu_s"] = _cpu_children() + _cpu_self() - cpu_all
+    (out / "bench.json").write_text(json.dumps(report, indent=2))
+    print(f"seed_sweep: all sets in {report['wall_s']:.0f} s wall ({report['wall_s'] / 60:.1f} min), "
+          f"{report['cpu_s']:.0f} s CPU; {out / 'bench.json'}")
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())
