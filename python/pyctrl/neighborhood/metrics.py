@@ -80,6 +80,9 @@ ACCOUNT_TOLERANCE = 1e-3
 #: Heat capacity of a floor-heating slab (J/K) when the caller does not give the plant's
 #: parameter (C_slab of ``pyctrl-sim neighborhood --describe``).
 _C_SLAB_PARAM = "C_slab"
+#: Plant totals that make the scenario unnecessary: with them in a result, every metric that
+#: would be estimated from the scenario's profiles is the plant's own.
+SCENARIO_FREE = ("pv_curtailed_kwh", "pv_produced_kwh", "dhw_cold_draws", "zone_deficit_kh")
 T_DELIVERY = 45.0
 ZONE_COLUMNS = ("T_zone", "T_air", "T_a")
 

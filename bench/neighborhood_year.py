@@ -1,0 +1,90 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""A long run of the 33-dwelling neighbourhood under the reference, in one process: how long
+the scenario takes to build, write and read, how long the simulation takes, and the process's
+peak resident memory (the goals: a year simulated in at most 60 s, at most 1 GB resident, the
+year's scenario built in at most 15 s).
+
+Each phase's peak is read from ``resource.getrusage`` (ru_maxrss, the process's high-water
+mark so far), so the figure after the simulation is the peak of everything before it too.
+Run a shorter horizon (``--days``) to see how memory and time grow with the length; a year
+needs the memory the harness' result table takes (rows x columns x 8 bytes), which the
+report states before it starts.
+
+Usage: python bench/neighborhood_year.py [--days 365] [--start 2011-01-01] [--weather FILE]
+       [--warmup-days 0] [--json OUT.json] [--scenario-only]
+"""
+import argparse
+import datetime as dt
+import json
+import resource
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from pyctrl.neighborhood import run as nbh_run
+from pyctrl.neighborhood import scenario as nbh_scenario
+
+
+def rss_mb():
+    """Peak resident memory of this process so far, in MB (ru_maxrss is in KiB on Linux)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def period_of(start, days):
+    first = dt.date.fromisoformat(start)
+    last = first + dt.timedelta(days=days)
+    if last.year > 2011 and (last.month, last.day) != (1, 1):
+        raise SystemExit(f"neighborhood_year: {days} days from {start} run past the end of the typical year")
+    return f"{first.isoformat()}:{last.isoformat()}"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--days", type=int, default=365)
+    ap.add_argument("--start", default="2011-01-01")
+    ap.add_argument("--weather", default=None, help="EPW or .mos file (default: the synthetic year)")
+    ap.add_argument("--warmup-days", type=int, default=0,
+                    help="warm-up before the window (default 0: a year from 1 January has no room for one)")
+    ap.add_argument("--json", default=None, help="also write the figures there")
+    ap.add_argument("--scenario-only", action="store_true",
+                    help="build and write the scenario, but do not simulate it")
+    a = ap.parse_args(argv)
+    window = period_of(a.start, a.days)
+    report = {"window": window, "days": a.days, "warmup_days": a.warmup_days,
+              "weather": a.weather or "synthetic", "rss_mb_at_start": rss_mb()}
+    with tempfile.TemporaryDirectory() as tmp:
+        span = nbh_run.scenario_period(window, a.warmup_days)
+        # The occupants' year and the PV profile (Context) are built for any window; the
+        # plant-based PV sizing comes from its cache (built once per seed and weather).
+        t0 = time.perf_counter()
+        scen = nbh_scenario.generate(span, 0, a.weather)
+        report["scenario_build_s"] = time.perf_counter() - t0
+        report["scenario_rows"], report["scenario_cols"] = scen.data.shape
+        t0 = time.perf_counter()
+        nbh_scenario.write(scen, Path(tmp) / "scenario")
+        report["scenario_write_s"] = time.perf_counter() - t0
+        report["scenario_csv_mb"] = (Path(tmp) / "scenario" / "profiles.csv").stat().st_size / 1e6
+        del scen
+        report["rss_mb_after_scenario"] = rss_mb()
+        print(json.dumps(report), file=sys.stderr, flush=True)
+        if a.scenario_only:
+            print(json.dumps(report, indent=1))
+            return 0
+        t0 = time.perf_counter()
+        m = nbh_run.run_case("reference", None, window, Path(tmp) / "run", seed=0,
+                             scenario_dir=Path(tmp) / "scenario", weather=a.weather, warmup_days=a.warmup_days)
+        report["run_case_wall_s"] = time.perf_counter() - t0
+        report["simulation_wall_s"] = m["wall_s"]
+        report["rss_mb_after_run"] = rss_mb()
+        report["timeseries_npz_mb"] = (Path(tmp) / "run" / "timeseries.npz").stat().st_size / 1e6
+        report["consumption_kwh"] = m["consumption_kwh"]
+        report["stored_heat_change_kwh"] = m.get("stored_heat_change_kwh")
+    print(json.dumps(report, indent=1))
+    if a.json:
+        Path(a.json).write_text(json.dumps(report, indent=1) + "\n", encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
