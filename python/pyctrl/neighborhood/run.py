@@ -319,6 +319,39 @@ def _wants_scenario(target):
         return False
 
 
+# --------------------------------------------------------------------------- the MPC's model
+
+def identifies(target):
+    """Whether ``target`` is the central MPC (MarketMPC or a subclass), whose aggregated model
+    is identified on the plant before its run (:func:`identification_for`)."""
+    from ..targets import resolve
+
+    try:
+        from ..controllers.market_mpc import MarketMPC
+        obj = resolve(controller_target(target))
+    except Exception:
+        return False
+    return isinstance(obj, type) and issubclass(obj, MarketMPC)
+
+
+def identification_for(period, seed, scen_dir, weather):
+    """(record for run.json, MarketMPC settings): the model fitted by LM on a reference run
+    before ``period`` (:func:`pyctrl.neighborhood.identification.identify_plant`), cached in
+    ``scen_dir/identification``.  When the fit fails, the MPC falls back to its computed
+    defaults: a warning says so and the record's "source" is "default"."""
+    import warnings
+
+    from ..errors import PyctrlError
+    from .identification import identify_plant
+
+    try:
+        fit = identify_plant(period, seed, weather, cache_dir=Path(scen_dir) / "identification")
+    except PyctrlError as e:
+        warnings.warn(f"MPC identification failed ({e}); the run uses the model's computed defaults")
+        return {"source": "default", "error": str(e)}, {}
+    return dict(fit.record(), source="identified"), fit.settings()
+
+
 # --------------------------------------------------------------------------- one run
 
 def run_case(target, settings, period, directory, seed=0, scenario_dir=None, weather=None,
@@ -372,6 +405,11 @@ def run_case(target, settings, period, directory, seed=0, scenario_dir=None, wea
     if not resolved.startswith("native:") and "scenario" not in settings and _wants_scenario(resolved):
         # Derived from the scenario, which the identity already fixes: not part of the key.
         settings["scenario"] = str(scen_dir.resolve())
+    mpc_report = fit_record = None
+    if identifies(resolved):  # derived from period, seed and weather: not part of the key either
+        fit_record, fitted = identification_for(period, seed, scen_dir, weather)
+        mpc_report = out / "mpc_diagnostics.json"
+        settings = {**fitted, "report": str(mpc_report), "report_from": parse_period(period).start, **settings}
     record = {"key": key, "identity": identity, "strategy": target, "target": resolved,
               "settings": settings, "period": period, "seed": int(seed),
               "scenario": str(scen_dir.resolve()), "start_time": meta["start"],
@@ -385,6 +423,9 @@ def run_case(target, settings, period, directory, seed=0, scenario_dir=None, wea
     scenario = None if all(k in result for k in _metrics.SCENARIO_FREE) else read_scenario(scen_dir)
     m = _metrics.compute(result, scenario, wall_s=wall, window_start=window.start)
     m.update({"strategy": target, "period": period, "seed": int(seed), "warmup_days": warmup_days})
+    if mpc_report is not None:  # the MPC's diagnostics over the window, and its model's fit
+        m["mpc"], _ = _read_json_object(mpc_report)
+        record["identification"] = fit_record
     record["stats"] = result.stats
     del scenario
     # Only the window is kept: what the metrics cover, and a warm-up's days less on disk.
