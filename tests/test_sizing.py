@@ -82,8 +82,14 @@ def test_the_factor_scales_the_rule_and_reuses_the_cached_use(sized, cache, tmp_
 def test_window_sums_are_the_plants_integral_and_the_use_does_not_depend_on_pv(ctx, sized, tmp_path):
     # One window without warm-up over the scenario's own period, with no PV ...
     p = parse_period("winter")
-    hp, integral = sizing.run_window(ctx, sizing.Window(p.start, p.start, p.stop, 1.0), tmp_path)
-    assert hp.sum() == pytest.approx(integral, rel=1e-9)
+    part = sizing.run_window(ctx, sizing.Window(p.start, p.start, p.stop, 1.0), tmp_path)
+    hp = part["el_dhw"] + part["el_fh"]
+    assert hp.sum() == pytest.approx(part["hp_integral"], rel=1e-9)
+    # The heat-pump's heat in each mode over its electricity is a COP the map can give.
+    assert np.all(part["q_dhw"] / part["el_dhw"] > 1.5) and np.all(part["q_fh"] / part["el_fh"] > 1.5)
+    # The stored-heat changes are the plant's own (its neighbourhood outputs): a March window
+    # from the plant's initial state (tanks at 55 degC) loses tank heat; the taps drew heat.
+    assert np.all(part["draw"] > 0) and np.all(part["tank_loss"] > 0) and part["d_tank"].sum() < 0
     # ... gives each dwelling the heat-pump energy of the sized scenario's run, PV and all.
     r = simulate("neighborhood", sizing.CONTROLLER, period=60.0, start_time=p.start, stop_time=p.stop,
                  params={"scenario": str(_scenario_dir(sized, tmp_path))})

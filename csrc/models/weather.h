@@ -20,6 +20,14 @@
  *    t_k - dt/2, as Buildings does.
  *  - Between rows: linear interpolation; after the last row the table
  *    wraps to its first (periodic with period n*dt).
+ *
+ * A file can still be off its own clock: python/pyctrl/weather.py's
+ * radiation_timing() compares the clear-day radiation centroid with solar
+ * noon and pyctrl.weather.read() warns beyond 15 min.  The Uccle TMYx
+ * 2007-2021 files read this way are 30 min early (their hourly means are
+ * centred on the stamps); the neighbourhood scenario generator places
+ * them so, while this reader (and so the building models and their
+ * Modelica twins) keeps the documented convention above for every file.
  */
 #ifndef PYCTRL_MODELS_WEATHER_H
 #define PYCTRL_MODELS_WEATHER_H

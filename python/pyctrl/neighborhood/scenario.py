@@ -81,11 +81,11 @@ class Context:
     profile per kWp and the occupants' year.  Building it is the expensive part of a
     scenario (the occupants' year, pvlib); :mod:`.sizing` renders many windows from one."""
 
-    def __init__(self, seed=0, weather=None, n_dwellings=N_DWELLINGS):
+    def __init__(self, seed=0, weather=None, n_dwellings=N_DWELLINGS, radiation_shift="auto"):
         self.seed = int(seed)
         self.n = int(n_dwellings)
         self.weather_arg = weather
-        self.weather = w = load_weather(weather)
+        self.weather = w = load_weather(weather, radiation_shift)
         self.hourly = pv.hourly(w)
         ghi_slot = pv.hourly_to_steps(w.ghi, slot_times() - 30.0)
         self.occupants = Occupants(self.seed, self.n, ghi_slot)

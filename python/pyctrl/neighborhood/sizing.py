@@ -28,14 +28,25 @@ How (the lowest layer that keeps what is needed):
 Two sets of windows (:class:`Window`: warm-up start, start, stop, weight):
 
 ``"windows"`` (the default, :func:`representative_windows`)
-    one window of :data:`WINDOW_DAYS` days in the middle of every month, weighted by the
-    month's length over the window's; about :data:`WINDOW_DAYS` + :data:`WARMUP_DAYS` days
-    of plant per month.
+    :data:`WINDOW_COUNT` windows of :data:`WINDOW_DAYS` days, one in the middle of each equal
+    part of the year, each after :data:`WARMUP_DAYS` days of warm-up: about 60 days of plant.
+    Scaling their electricity by 365/36 alone is biased and noisy: the plant's initial state
+    holds more heat than a running dwelling does (the massive zone starts at 20 degC), which a
+    short warm-up does not remove, and three days of taps a month are not a dwelling's year of
+    taps.  So (:func:`year_estimate`):
+
+    * floor heating: each window's electricity minus the heat its zone gave up (stored heat at
+      the start minus the end, air + mass + slab) at the window's floor-heating COP, weighted by
+      the share of minutes the floor heating ran (a zone floating above its set-point in summer
+      owes the heat pump nothing), times the window's weight;
+    * hot water: the windows' electricity minus the tank's stored-heat change at their DHW COP,
+      scaled by the year's tap heat plus standing losses over the windows' (the occupants give
+      each dwelling's taps of the whole year exactly).
 ``"year"`` (:func:`year_windows`)
     every day of the year, in chunks of :data:`CHUNK_DAYS` days, each after a warm-up (the
-    first chunk, on January 1, starts from the initial state: nothing comes before it).  Slow
-    (the whole year); the reference the representative windows are checked against
-    (``bench/pv_sizing.py --compare``).
+    first chunk, on January 1, starts from the initial state: nothing comes before it), summed
+    as they are.  Slow (the whole year); the reference the representative windows are checked
+    against (``bench/pv_sizing.py compare``).
 
 The result is cached (:func:`default_cache_dir`, one JSON file per key) under everything that
 determines it: the seed, the number of dwellings, the hash of the hourly weather year as read
@@ -60,7 +71,7 @@ import numpy as np
 from .. import _atomic
 
 #: Bumped whenever the way the yearly use is computed changes (also invalidates the cache).
-SIZING_VERSION = 1
+SIZING_VERSION = 2
 MODEL = "neighborhood"
 CONTROLLER = "native:dhw_reference"
 RTOL = 1e-6
@@ -69,10 +80,10 @@ DAY_S = 86400.0
 #: Representative windows: days evaluated per month, and the warm-up before each.
 WINDOW_DAYS = 3
 WARMUP_DAYS = 2
+WINDOW_COUNT = 12
 #: The whole year: chunk length (days).
 CHUNK_DAYS = 15
 METHODS = ("windows", "year")
-_MONTH_DAYS = (31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31)
 #: Where the cache lives: PYCTRL_CACHE_DIR, else $XDG_CACHE_HOME/pyctrl, else ~/.cache/pyctrl.
 CACHE_ENV = "PYCTRL_CACHE_DIR"
 
@@ -93,15 +104,17 @@ class Window:
         return [self.warm_start, self.start, self.stop, self.weight]
 
 
-def representative_windows(days=WINDOW_DAYS, warmup=WARMUP_DAYS):
-    """One window of ``days`` days in the middle of each month, after ``warmup`` days."""
-    if not (1 <= int(days) <= 28 and 0 <= int(warmup) <= 10):
-        raise ValueError(f"representative windows: days={days} must be 1..28 and warmup={warmup} 0..10")
-    out, first = [], 0
-    for n in _MONTH_DAYS:
-        s = first + (n - int(days)) // 2
-        out.append(Window(max(s - int(warmup), 0) * DAY_S, s * DAY_S, (s + int(days)) * DAY_S, n / int(days)))
-        first += n
+def representative_windows(days=WINDOW_DAYS, warmup=WARMUP_DAYS, count=WINDOW_COUNT):
+    """``count`` windows of ``days`` days, one in the middle of each equal part of the year
+    (365/count days, so the weights are equal), each after ``warmup`` days."""
+    if not (1 <= int(days) <= 28 and 0 <= int(warmup) <= 10 and 1 <= int(count) <= 73):
+        raise ValueError(f"representative windows: days={days} must be 1..28, warmup={warmup} 0..10, "
+                         f"count={count} 1..73")
+    part = 365.0 / int(count)
+    out = []
+    for i in range(int(count)):
+        s = int(round(i * part + (part - int(days)) / 2.0))
+        out.append(Window(max(s - int(warmup), 0) * DAY_S, s * DAY_S, (s + int(days)) * DAY_S, part / int(days)))
     return out
 
 
@@ -252,9 +265,18 @@ def _read_cache(path, ident):
 
 # --------------------------------------------------------------------------- plant runs
 
+def _params():
+    from ..simulate import describe
+
+    return {v["name"]: v.get("start") for v in describe(MODEL)["variables"] if v.get("causality") == "parameter"}
+
+
 def run_window(ctx, window, folder, rtol=RTOL):
-    """Run the plant over one window; returns (heat-pump kWh per dwelling over [start, stop),
-    the plant's own integral of the neighbourhood's heat-pump kWh over the same interval)."""
+    """Run the plant over one window; returns a dict of per-dwelling arrays over [start, stop):
+    ``el_dhw``, ``el_fh`` (heat-pump kWh in each mode), ``q_dhw``, ``q_fh`` (its heat, kWh),
+    ``fh_share`` (fraction of the minutes the floor heating ran), ``d_zone``, ``d_tank`` (change
+    of the heat stored in zone and tank, kWh), ``draw``, ``tank_loss`` (kWh), ``litres`` (taps,
+    l at 45 degC), and the scalar ``hp_integral`` (the plant's own neighbourhood integral)."""
     from ..simulate import simulate
     from .scenario import Scenario, column_names, write
 
@@ -267,29 +289,86 @@ def run_window(ctx, window, folder, rtol=RTOL):
     t = r.data[:, 0]
     tol = 1e-6 * STEP_S
     counted = (t >= window.start - tol) & (t < window.stop - tol)
-    first = r.names.index("P_hp[1]")
-    hp = r.data[counted, first:first + n].sum(axis=0) * STEP_S / 3.6e6
-    e = r["hp_kwh"]
     i0 = int(np.argmin(np.abs(t - window.start)))
     i1 = int(np.argmin(np.abs(t - window.stop)))
-    return hp, float(e[i1] - e[i0])
+    index = {name: i for i, name in enumerate(r.names)}
+
+    def block(fmt, rows=counted):
+        return r.data[rows][:, [index[fmt.format(k)] for k in range(1, n + 1)]]
+
+    def change(fmt):
+        cols = [index[fmt.format(k)] for k in range(1, n + 1)]
+        return r.data[i1, cols] - r.data[i0, cols]
+
+    to_kwh = STEP_S / 3.6e6
+    p_hp, q_hp = block("P_hp[{}]"), block("Q_hp[{}]")
+    dhw = block("dhw_cmd[{}]") >= 0.5
+    fh_on = ~dhw & (p_hp > 0)
+    par = _params()
+    d_zone = (par["C_air"] * change("T_zone[{}]") + par["C_mass"] * change("T_mass[{}]")
+              + par["C_slab"] * change("T_slab[{}]")) / 3.6e6
+    layers = [f"tank[{{}}].T[{i}]" for i in range(1, 11)]
+    d_layers = sum(change(f) for f in layers)
+    # The layer capacity from the plant's own stored-heat output (no constant copied here).
+    sum_layers = sum(block(f, [i1])[0] - par["T_cold"] for f in layers)
+    cap = r["tank_energy_kwh"][i1] / sum_layers.sum()
+    rendered = ctx.occupants.render(window.start, window.stop)["dhw"].sum(axis=1)
+    e = r["hp_kwh"]
+    return {"el_dhw": (p_hp * dhw).sum(axis=0) * to_kwh, "el_fh": (p_hp * ~dhw).sum(axis=0) * to_kwh,
+            "q_dhw": (q_hp * dhw).sum(axis=0) * to_kwh, "q_fh": (q_hp * ~dhw).sum(axis=0) * to_kwh,
+            "fh_share": fh_on.mean(axis=0), "d_zone": d_zone, "d_tank": cap * d_layers,
+            "draw": change("E_draw[{}]"), "tank_loss": change("E_tank_loss[{}]"), "litres": rendered,
+            "hp_integral": float(e[i1] - e[i0])}
+
+
+def year_estimate(parts, windows, litres_year):
+    """The yearly heat-pump kWh per dwelling from the windows' figures (see the module docstring).
+
+    Floor heating: each window's electricity, corrected for the zone's stored-heat change at
+    the window's floor-heating COP (weighted by the share of minutes it ran: a zone that floats
+    above its set-point owes the heat pump nothing), scaled by the window's weight.  Hot water:
+    the windows' electricity, corrected for the tank's stored-heat change at their DHW COP,
+    scaled by the year's tap heat plus standing losses over the windows' (the taps of the
+    whole year are known exactly from the occupants; three days of them per month are not).
+    """
+    wt = np.array([w.weight for w in windows])[:, None]
+    stack = {k: np.array([p[k] for p in parts]) for k in parts[0] if k != "hp_integral"}
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cop_fh = np.where(stack["el_fh"] > 0, stack["q_fh"] / stack["el_fh"], 0.0)
+        cop_dhw = np.where(stack["el_dhw"] > 0, stack["q_dhw"] / stack["el_dhw"], 0.0)
+        fh = stack["el_fh"] - np.where(cop_fh > 0, stack["fh_share"] * stack["d_zone"] / cop_fh, 0.0)
+        dhw = stack["el_dhw"] - np.where(cop_dhw > 0, stack["d_tank"] / cop_dhw, 0.0)
+    fh_year = (wt * np.maximum(fh, 0.0)).sum(axis=0)
+    dhw_win = (wt * np.maximum(dhw, 0.0)).sum(axis=0)
+    draw_w, loss_w, litres_w = ((wt * stack[k]).sum(axis=0) for k in ("draw", "tank_loss", "litres"))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        per_litre = np.where(litres_w > 0, draw_w / litres_w, 0.0)
+        need_w = draw_w + loss_w
+        scale = np.where(need_w > 0, (per_litre * np.asarray(litres_year, float) + loss_w) / need_w, 1.0)
+    return fh_year + dhw_win * scale, fh_year, dhw_win * scale
 
 
 def simulate_use(ctx, method="windows", windows=None, rtol=RTOL, progress=None):
     """Run the plant over the windows and scale to a year: a :class:`YearlyUse` (not cached)."""
     windows = windows_of(method, windows)
     t0 = time.perf_counter()
-    hp = np.zeros(ctx.n)
+    parts = []
     check, days = 0.0, 0.0
     with tempfile.TemporaryDirectory(prefix="pyctrl-sizing-") as tmp:
         for i, w in enumerate(windows):
-            part, integral = run_window(ctx, w, Path(tmp), rtol)
-            hp += w.weight * part
+            part = run_window(ctx, w, Path(tmp), rtol)
+            parts.append(part)
             days += (w.stop - w.warm_start) / DAY_S
-            if integral > 0:
-                check = max(check, abs(part.sum() - integral) / integral)
+            total = part["el_dhw"].sum() + part["el_fh"].sum()
+            if part["hp_integral"] > 0:
+                check = max(check, abs(total - part["hp_integral"]) / part["hp_integral"])
             if progress is not None:
                 progress(i + 1, len(windows), time.perf_counter() - t0)
+    if method == "year":
+        # Every day once: the plain sums, no estimate.
+        hp = sum(p["el_dhw"] + p["el_fh"] for p in parts)
+    else:
+        hp, _, _ = year_estimate(parts, windows, ctx.dhw_l45)
     return YearlyUse(hp, np.asarray(ctx.household_kwh, float), ctx.yield_kwh_per_kwp, method, "", days,
                      time.perf_counter() - t0, check, windows=list(windows))
 
