@@ -173,16 +173,32 @@ def test_market_mpc_plans_clears_and_holds(tmp_path):
 
 
 def test_fallback_to_reference_hysteresis(tmp_path, caplog):
+    """A plan needs a finite theta_0; without one the period runs on the reference rule."""
     d, start, *_ = scenario(tmp_path, n=5)
-    c = MarketMPC(scenario=str(d), N=48, osqp={"max_iter": 1}, a=-0.001, c=2e-5)
+    c = MarketMPC(scenario=str(d), N=48, a=-0.001, c=2e-5)
     ref = Reference(n_dwellings=5)
-    T = 56.0 + np.array([0.0, 0.5, 1.0, 13.5, 14.5])
+    T = 56.0 + np.array([0.0, 0.5, 1.0, 13.5, np.nan])
     with caplog.at_level(logging.WARNING, logger="pyctrl.mpc"):
         for k in range(3):
             u = pack_measurements(5, time=start + 60 * k, T_top=T - 0.7 * k)
             assert list(c.exchange(start + 60 * k, u)) == list(ref.exchange(start + 60 * k, u))
     assert c.stats["fallbacks"] == 1 and c.fallback
-    assert any("no plan" in m and "maximum" in m for m in caplog.messages), caplog.messages
+    assert any("no plan" in m and "non-finite" in m for m in caplog.messages), caplog.messages
+
+
+def test_osqp_stopping_short_is_solved_exactly():
+    """OSQP stopped at its iteration limit (here max_iter 25): the condensed problem solved by
+    SLSQP gives the plan, and it is the optimum of (9) (against OSQP run to tight tolerances)."""
+    N = 16
+    rng = np.random.default_rng(7)
+    T_out, P_occ, P_pv = paper_problem(N, rng)
+    short = CentralQP(N, MODEL, 52.0, 60.0, 3000.0, 39600.0, {"max_iter": 25})
+    r = short.solve(55.0, T_out, P_occ, P_pv, 2400.0, 30000.0)
+    assert r.ok and "SLSQP" in r.status and short.stats["exact"] == 1
+    tight = CentralQP(N, MODEL, 52.0, 60.0, 3000.0, 39600.0, TIGHT).solve(55.0, T_out, P_occ, P_pv,
+                                                                          2400.0, 30000.0)
+    np.testing.assert_allclose(r.u, tight.u, atol=5.0)
+    assert r.objective == pytest.approx(tight.objective, rel=1e-6, abs=1e3)
 
 
 def test_theta0_below_the_band_relaxes_instead_of_failing(tmp_path):
@@ -349,3 +365,24 @@ def test_draw_variant_moves_the_plan(tmp_path):
     assert variant.predictions.draws(start, 16)[4:8].max() > 0
     assert variant.plan.u.sum() > paper.plan.u.sum() + 1000.0
     assert variant.diagnostics()["model"]["draws"] is True
+
+
+def test_runs_that_never_reach_the_upper_bound_hash_alike(tmp_path):
+    """Two upper bounds, the same measurements: while no plan reaches T_max the commands and
+    so their hash are the same (upper_bound_plans 0 for both); a T_max that binds is counted,
+    and a W that changes the plans changes the hash."""
+    d, start, *_ = scenario(tmp_path, n=5, days=1)
+    runs = {}
+    for T_max, W in ((60.0, 1e6), (68.0, 1e6), (53.0, 1e6), (60.0, 0.0)):
+        c = MarketMPC(scenario=str(d), N=16, T_max=T_max, W=W, a=-7e-4, c=2e-5,
+                      p_dhw=[1200.0, 0, 0, 0])
+        T = np.array([52.5, 53.0, 53.2, 53.4, 53.5])
+        for k in range(120):
+            t = start + 60.0 * k
+            y = c.exchange(t, pack_measurements(5, time=t, T_top=T, T_bottom=T - 10))
+            T = T - 0.01 + 0.04 * np.asarray(y)
+        runs[T_max, W] = c.diagnostics()
+    assert runs[60.0, 1e6]["upper_bound_plans"] == runs[68.0, 1e6]["upper_bound_plans"] == 0
+    assert runs[60.0, 1e6]["commands_sha256"] == runs[68.0, 1e6]["commands_sha256"]
+    assert runs[53.0, 1e6]["upper_bound_plans"] > 0          # a bound that binds is reported
+    assert runs[60.0, 0.0]["commands_sha256"] != runs[60.0, 1e6]["commands_sha256"]

@@ -247,8 +247,10 @@ class MarketMPC(DHWController):
             y = self._y
             for k, agent in enumerate(self.agents):
                 y[k] = agent.react(T[k])
-        if t >= self.report_from:
-            self._hash.update(np.ascontiguousarray(self._y, dtype=np.float64).tobytes())
+        # Every call, warm-up included: the plant is deterministic, so two runs of one plant and
+        # scenario whose command sequences hash alike are the same run.
+        self._hash.update(np.float64(t).tobytes())
+        self._hash.update(np.ascontiguousarray(self._y, dtype=np.float64).tobytes())
         return self._y
 
     def _account(self, t, m):
@@ -356,8 +358,9 @@ class MarketMPC(DHWController):
         per running heat pump the clearing assumed and the plant drew);
         upper_bound_plans, lower_bound_plans (plans whose predicted theta
         reaches T_max / T_min within BIND_TOL); theta_pred_max_c, T_top_max_c;
-        commands_sha256 (of every command vector returned in the window: two
-        runs of one plant and scenario with the same hash are the same run);
+        commands_sha256 (of every call's time and command vector, warm-up
+        included: two runs of one plant, scenario and start state with the same
+        hash are the same run, whatever their settings);
         model (a, c, e, source, draws), power_source, T_min, T_max, W, N.
         """
         d = self._d

@@ -30,8 +30,11 @@ iterations to meet its tolerances.  ``max_iter`` is therefore 20000: on the
 runs of the case study that removed every stop at the limit (the former
 4000 left up to 24 of 289 plans of a run without a plan).  A solve that is
 still not "solved" is tried once more from a cold start (zero warm start)
-before it is reported as failed.  :attr:`CentralQP.stats` counts solves,
-failures, retries and iterations; ``keep_hardest=K`` keeps the K solves with
+and, if that fails too, the condensed problem (z eliminated, N variables,
+strictly convex) is solved by SLSQP (:meth:`CentralQP._exact`), checked for
+feasibility; only if that fails as well is the solve reported as failed.
+:attr:`CentralQP.stats` counts solves, failures, retries, exact solves and
+iterations; ``keep_hardest=K`` keeps the K solves with
 the most iterations (their q, l, u and warm start), which
 :func:`save_hardest` writes as test fixtures and :func:`load_qp` reads.
 
@@ -154,7 +157,8 @@ class CentralQP:
         opts = dict(DEFAULT_SETTINGS)
         opts.update(settings or {})
         self.settings = opts
-        self.stats = {"solves": 0, "not_solved": 0, "retries": 0, "relaxed": 0, "iterations": []}
+        self.stats = {"solves": 0, "not_solved": 0, "retries": 0, "relaxed": 0, "exact": 0,
+                      "iterations": []}
         self.relaxed = False
         self.keep_hardest = int(keep_hardest)
         self.hardest = []   # (iterations, dict of arrays), most iterations first
@@ -258,18 +262,27 @@ class CentralQP:
             res = self._solver.solve(raise_error=False)
             iters += int(res.info.iter)
             ok = res.info.status_val == _SOLVED and np.all(np.isfinite(res.x))
+        status = str(res.info.status)
+        x = res.x if ok else None
+        if not ok:
+            # ADMM can crawl on these nearly linear QPs (W/1000 against a Hessian of 2, the
+            # optimum on a vertex): solve the condensed problem in u exactly instead.
+            x = self._exact(q, l, u, res.x)
+            ok = x is not None
+            if ok:
+                self.stats["exact"] += 1
+                status = "solved (condensed SLSQP after OSQP: " + status + ")"
         self.stats["solves"] += 1
         self.stats["relaxed"] += self.relaxed
         self.stats["iterations"].append(iters)
         if not ok:
             self.stats["not_solved"] += 1
         if self.keep_hardest:
-            self._keep(iters, str(res.info.status), q, l, u, warm)
+            self._keep(iters, status, q, l, u, warm)
         # What OSQP will warm-start the next solve from, whatever this one's status.
         self._last = None if res.x is None or res.y is None else (np.array(res.x), np.array(res.y))
         N = self.N
         if ok:
-            x = res.x
             uW = x[:N] * 1000.0
             theta = np.r_[theta0, self._theta_c + x[N:] / self._s]
             d = np.asarray(P_occ) - np.asarray(P_pv)
@@ -278,8 +291,46 @@ class CentralQP:
             uW = np.full(N, np.nan)
             theta = np.full(N + 1, np.nan)
             obj = float("nan")
-        return QPResult(bool(ok), str(res.info.status), uW, theta, obj, iters,
+        return QPResult(bool(ok), status, uW, theta, obj, iters,
                         None if res.y is None else np.array(res.y), self.relaxed)
+
+    def _exact(self, q, l, u, x_admm):
+        """x of the QP by SLSQP on the condensed problem (z eliminated), or None.
+
+        The model rows give z = z_free + H u (H lower triangular), so the QP is
+        min u'u + q_u'u over the box of u and l_z <= z_free + H u <= u_z, strictly
+        convex with N variables.  Used only when OSQP stops without a solution."""
+        from scipy.optimize import minimize
+
+        N = self.N
+        A = self.A.toarray()[:N]                  # [-(s c) on u | bidiagonal on z]
+        Ez, Eu = A[:, N:], A[:, :N]
+        rhs = l[:N]
+        try:
+            Einv = np.linalg.inv(Ez)
+        except np.linalg.LinAlgError:
+            return None
+        z_free, H = Einv @ rhs, -Einv @ Eu
+        lu, uu = l[N:2 * N], u[N:2 * N]
+        lz, uz = l[2 * N:], u[2 * N:]
+        qu = q[:N]
+        start = np.clip(np.nan_to_num(x_admm[:N]) if x_admm is not None else lu, lu, uu)
+        cons = [{"type": "ineq", "fun": lambda v: z_free + H @ v - lz, "jac": lambda v: H},
+                {"type": "ineq", "fun": lambda v: uz - z_free - H @ v, "jac": lambda v: -H}]
+        # The objective scaled to order 1 (q_u is W/1000 ~ 10^2-10^3): SLSQP's tolerances are absolute.
+        k = 1.0 / max(1.0, float(np.max(np.abs(qu))))
+        r = minimize(lambda v: k * (v @ v + qu @ v), start, jac=lambda v: k * (2.0 * v + qu), method="SLSQP",
+                     bounds=list(zip(lu, uu)), constraints=cons, options={"ftol": 1e-12, "maxiter": 500})
+        # Status 8 ("positive directional derivative in the line search") is SLSQP at the limit of
+        # its precision, at the optimum on these problems; feasibility is checked below either way.
+        if not (r.success or r.status == 8) or not np.all(np.isfinite(r.x)):
+            return None
+        v = np.clip(r.x, lu, uu)
+        z = z_free + H @ v
+        tol = 1e-6 + 1e-4 * max(1.0, float(np.max(np.abs(z))))
+        if np.any(z < lz - tol) or np.any(z > uz + tol):
+            return None
+        return np.r_[v, z]
 
     def _keep(self, iters, status, q, l, u, warm):
         if len(self.hardest) >= self.keep_hardest and iters <= self.hardest[-1][0]:
