@@ -116,3 +116,18 @@ def test_comfort_band_is_respected_for_any_target(T, target):
         assert eq.cleared == eq.P_m
     if target >= eq.P_M:
         assert eq.cleared == eq.P_M
+
+
+def test_bids_at_the_expected_power_clear_to_what_the_devices_draw():
+    """A device agent that knows what its heat pump will draw (p) bids that instead of P_nom;
+    the cleared power is the sum over the devices switched on, nearest the target."""
+    ags = agents(4)
+    T_s = [53.0, 54.0, 55.0, 56.0]
+    p = [1500.0, 900.0, 1100.0, 700.0]
+    bids = tuple(a.bid(T, x) for a, T, x in zip(ags, T_s, p))
+    assert [b.p_nom for b in bids] == p
+    eq = BusinessAgent().clear(bids, 2500.0)
+    # colder first: 1500, then 1500 + 900 = 2400 is nearest 2500 (next would be 3500)
+    assert eq.cleared == 2400.0 and eq.P_M == sum(p)
+    assert [b.power(eq.priority, eq.tie_cutoff) for b in bids] == [1500.0, 900.0, 0.0, 0.0]
+    assert ags[0].bid(53.0).p_nom == P       # without p: the fixed P_nom of the paper
