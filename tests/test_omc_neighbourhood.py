@@ -2,12 +2,14 @@
 """The neighbourhood in OpenModelica (PyCtrl.Examples.Neighbourhood.CaseStudy) agrees with the C plant.
 
 Both plants run the same scenario folder (winter, seed 0, synthetic weather) over the first
-``WINDOW_H`` hours of the winter period (``PYCTRL_NBH_OMC_HOURS``, default 12) at a relative
-tolerance of 1e-6, each with the same Python controller called every 60 s:
+``WINDOW_H`` hours of the winter period (``PYCTRL_NBH_OMC_HOURS``, default 24: the first 12 h,
+a night, hold two switchings of the reference) at a relative tolerance of 1e-6, each with the
+same Python controller called every 60 s:
 
-- under the reference hysteresis and under MarketMPC (its perfect predictions from the
-  scenario folder), and under the reference with the inverters' trip voltage lowered to
-  ``V_TRIP_LOW`` on both sides, so that trips and curtailment happen in winter too;
+- under the reference hysteresis, under MarketMPC (its perfect predictions from the scenario
+  folder) and under Clock_DHW; under the reference and VGrid_var with the inverters' trip
+  voltage lowered to ``V_TRIP_LOW`` on both sides, so that trips and curtailment happen in
+  winter too (the synthetic winter's highest voltage is 250 V);
 - the DHW commands are identical at every sample, except where an event that the two
   solvers' tolerance can move by one sample (a tank crossing 53 or 55 degC within a few
   millikelvin of a sample) switched one sample earlier or later: such shifts are counted,
@@ -38,7 +40,7 @@ from pyctrl.neighborhood import interface
 
 pytestmark = pytest.mark.openmodelica
 
-WINDOW_H = float(os.environ.get("PYCTRL_NBH_OMC_HOURS", "12"))
+WINDOW_H = float(os.environ.get("PYCTRL_NBH_OMC_HOURS", "24"))
 RTOL = 1e-6
 METRICS = ("consumption_kwh", "pv_curtailed_kwh", "ohmic_loss_kwh", "inverter_trips")
 METRIC_REL = 0.01
@@ -46,7 +48,7 @@ METRIC_REL = 0.01
 METRIC_FLOOR = 1e-6
 #: one-sample shifts of a switching, at most this fraction of the switchings
 MAX_SHIFTED = 0.02
-T_TOL = 0.05          # K, tank tops
+T_TOL = 0.01          # K, tank tops (measured: 2.9e-3 K over 24 h)
 V_TRIP_LOW = 246.0    # V: the winter window's highest voltages are 246-250 V
 N = interface.N_DWELLINGS
 
@@ -54,6 +56,8 @@ CASES = {
     "reference": ("reference", {}, {}),
     "market_mpc": ("market_mpc", None, {}),     # settings: the scenario folder
     "reference_trips": ("reference", {}, {"V_trip": V_TRIP_LOW}),
+    "clock_dhw": ("clock_dhw", {"delta_T": 5}, {}),
+    "vgrid_var_trips": ("vgrid_var", {"delta_T": 5, "V_lim": V_TRIP_LOW - 2.0}, {"V_trip": V_TRIP_LOW}),
 }
 
 
@@ -195,7 +199,7 @@ def test_metrics_within_one_percent(case):
         lines.append(f"{key} {a:.6g} (C {b:.6g})")
         assert abs(a - b) <= METRIC_REL * abs(b) + METRIC_FLOOR, f"{case['name']}: {key} {a!r} vs C {b!r}"
     print(f"{case['name']}: " + ", ".join(lines))
-    if case["name"] == "reference_trips":
+    if case["name"].endswith("_trips"):
         # the case exists to exercise the inverters: it must trip
         assert mc["inverter_trips"] > 0 and mc["pv_curtailed_kwh"] > 0
 

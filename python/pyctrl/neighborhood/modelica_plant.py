@@ -41,6 +41,11 @@ SAMPLE_PERIOD_S = 60.0
 #: Integrator: IDA with its sparse linear solver (the DASSL default factors a dense 600 x 600
 #: matrix after each of the thousands of events).
 SOLVER = "ida"
+#: s, IDA's first step after each event (flag -initialStepSize).  IDA restarts at every event,
+#: i.e. every 60 s, and by itself starts each time from a step of milliseconds, taking 14 steps
+#: and as many Jacobians per minute; from 20 s it takes 3 (the C plant's CVODE takes 3.5), and
+#: its error control still rejects a first step that is too long.
+INITIAL_STEP_S = 20.0
 CACHE_ENV = "PYCTRL_CACHE_DIR"
 #: The C plant's per-dwelling outputs (result columns NAME[k]) besides the measurements.
 DWELLING_OUTPUTS = ("COP", "Q_hp", "T_cond", "T_zone")
@@ -106,8 +111,9 @@ def build(omc=None, folder=None, timeout=3600):
     """Compile CaseStudy (once per source and omc version) and return ``(executable, times)``.
 
     ``folder``: where to build (default: a folder of :func:`cache_dir` named by the sources'
-    hash, reused when it holds the executable).  ``times``: omc's phase times in s
-    (timeFrontend, timeBackend, timeSimCode, timeTemplates, timeCompile), empty when reused.
+    hash, reused when it holds the executable).  ``times``: ``{"build_s": wall time of the
+    build}``, empty when reused.  A failed build is a :class:`~pyctrl.errors.SimulationError`
+    with omc's output.
     """
     omc = Path(omc) if omc else find_omc()
     package = package_dir()
@@ -127,13 +133,21 @@ def build(omc=None, folder=None, timeout=3600):
               f'buildModel({MODEL}, tolerance=1e-6, method="{SOLVER}", fileNamePrefix="{PREFIX}", '
               f'outputFormat="mat"); getErrorString();\n')
     t0 = time.perf_counter()
-    out = _omc.run_script(omc, script, tmp, timeout=timeout, name="build.mos")
+    try:
+        out = _omc.run_script(omc, script, tmp, timeout=timeout, name="build.mos")
+    except _omc.OmcError as e:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise SimulationError(str(e)) from None
     if not (tmp / PREFIX).is_file():
         shutil.rmtree(tmp, ignore_errors=True)
         raise SimulationError(f"omc could not build {MODEL}:\n{out[-4000:]}")
     times = {"build_s": time.perf_counter() - t0}
-    for f in tmp.iterdir():
-        if f.name.startswith(PREFIX) and f.is_file():
+    # What the executable reads when it runs (the sparsity pattern is a .bin file); the
+    # generated C and objects (30 MB) are not kept.
+    # The executable last: it is what marks a finished build.
+    for f in sorted(tmp.iterdir(), key=lambda f: f.name == PREFIX):
+        if f.is_file() and (f.name == PREFIX or f.name.startswith(PREFIX + "_")) and \
+                f.suffix in ("", ".xml", ".json", ".bin"):
             os.replace(f, folder / f.name)
     shutil.rmtree(tmp, ignore_errors=True)
     return exe, times
@@ -181,7 +195,8 @@ def _modelica_string(text):
     return text
 
 
-_STAT = re.compile(r"\|\s*timer\s*\|\s*([0-9.eE+-]+)s\s+(?:\[\s*[0-9.]+%\]\s+)?(.+?)\s*$")
+# "|   0.544s [  0.2%] initialization" (the timer lines of the STATISTICS block)
+_STAT = re.compile(r"\|\s+([0-9.]+(?:e[+-]?[0-9]+)?)s\s+(?:\[\s*[0-9.]+%\]\s+)?([A-Za-z][^|\[\]]*?)\s*$")
 
 
 def log_stats(text):
@@ -225,12 +240,16 @@ def simulate(exe, scenario, target, settings, start, stop, workdir, rtol=1e-6, i
     pattern = "|".join(re.escape(n).replace(r"\[", r"\[").replace(r"\]", r"\]") for n in
                        sorted({re.sub(r"\[\d+\]$", "", n) for n in keep}))
     args = [f"-overrideFile={ofile}", f"-startTime={float(start)!r}", f"-stopTime={float(stop)!r}",
-            f"-stepSize={float(interval)!r}", f"-tolerance={float(rtol)!r}", f"-s={SOLVER}", "-lv=LOG_STATS",
+            f"-stepSize={float(interval)!r}", f"-tolerance={float(rtol)!r}", f"-s={SOLVER}",
+            f"-initialStepSize={INITIAL_STEP_S!r}", "-lv=LOG_STATS",
             f"-r={mat}",
             f"-variableFilter=({pattern})(\\[[0-9]+\\])?"]
     env = _omc.environment(_omc.find_omc() or Path(exe))
     t0 = time.perf_counter()
-    p = _omc.run_executable(exe, args, cwd=workdir, timeout=timeout, env=env)
+    try:
+        p = _omc.run_executable(exe, args, cwd=workdir, timeout=timeout, env=env)
+    except _omc.OmcError as e:
+        raise SimulationError(str(e)) from None
     wall = time.perf_counter() - t0
     text = p.stdout + p.stderr
     (workdir / "omc.log").write_text(text)

@@ -11,8 +11,8 @@ record Parameters "Parameters of the neighbourhood plant, one set for all dwelli
   parameter Real C_slab(unit="J/K") = 1.2e7 "Heat capacity of the floor-heating screed (100 m2, 6 cm)";
   parameter Real G_am(unit="W/K") = 1500.0 "Conductance zone air - building mass (internal surfaces)";
   parameter Real G_as(unit="W/K") = 1000.0 "Conductance slab - zone air (about 10 W/m2K over 100 m2)";
-  parameter Real UA_air(unit="W/K") = 35.0 "Loss coefficient air - outdoors (windows, ventilation with heat recovery)";
-  parameter Real UA_mass(unit="W/K") = 45.0 "Loss coefficient mass - outdoors (opaque envelope, low-energy)";
+  parameter Real UA_air(unit="W/K") = 61.0 "Loss coefficient air - outdoors: 26 m2 windows at 1.2, ventilation with heat recovery, infiltration (zone.c)";
+  parameter Real UA_mass(unit="W/K") = 63.4 "Loss coefficient mass - outdoors: opaque walls, roof, floor on ground at U 0.24 (zone.c)";
   parameter Real A_sol(unit="m2") = 3.0 "Effective solar aperture of the south windows (area x g x shading)";
   parameter Real f_sol_air(unit="1") = 0.3 "Fraction of the solar gains on the air (rest on the mass)";
   parameter Real f_int_air(unit="1") = 0.5 "Convective fraction of the internal gains (rest on the mass)";
