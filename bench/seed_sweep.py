@@ -52,6 +52,38 @@ def _cpu_self():
     return r.ru_utime + r.ru_stime
 
 
+def _pm(m, h):
+    if m is None:
+        return ""
+    return f"{100 * m:+.2f}" + ("" if h is None else f" ± {100 * h:.2f}")
+
+
+def _results_markdown(tables, seeds):
+    """DIR/results.md: the net saving of every strategy (mean ± 95 % half-width over seeds) per
+    weather set and period in one table, then every claim's verdict: what the README shows."""
+    cols = [(name, period) for name, (summary, _) in tables.items()
+            for period in dict.fromkeys(e["period"] for e in summary)]
+    labels = list(dict.fromkeys(e["label"] for summary, _ in tables.values() for e in summary if not e["reference"]))
+    lines = [f"Net saving y - x, % of the reference's use, mean ± half-width of the 95 % t-interval over "
+             f"{len(seeds)} seeds:", "",
+             "| strategy | " + " | ".join(f"{p}, {n}" for n, p in cols) + " |", "|---" * (len(cols) + 1) + "|"]
+    for lab in labels:
+        cells = []
+        for n, p in cols:
+            e = next((e for e in tables[n][0] if e["period"] == p and e["label"] == lab), None)
+            cells.append("" if e is None else _pm(e["net"], e["net_half"]))
+        lines.append(f"| {lab} | " + " | ".join(cells) + " |")
+    lines += ["", "| claim | weather | period | compared | mean [95 % interval] | verdict |",
+              "|---|---|---|---|---|---|"]
+    for n, (_, claim_rows) in tables.items():
+        for c in claim_rows:
+            iv = "" if c["mean"] is None else f"{c['mean']:+.2f}" + (
+                "" if c["lo"] is None else f" [{c['lo']:+.2f}, {c['hi']:+.2f}]")
+            lines.append(f"| {c['claim']} | {n} | {c['period']} | {c['compared']} | {iv} {c['unit']} | "
+                         f"**{c['verdict']}** |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None):
     from pyctrl.errors import PyctrlError
     from pyctrl.neighborhood import plots, stats, sweep
@@ -94,6 +126,7 @@ def main(argv=None):
               "cores": os.cpu_count(), "sets": {}}
     t_all, cpu_all = time.perf_counter(), _cpu_children() + _cpu_self()
     status = 0
+    tables = {}
     for w in kept:
         name = _name(w)
         folder = out / name
@@ -110,6 +143,7 @@ def main(argv=None):
         wall, cpu = time.perf_counter() - t0, _cpu_children() + _cpu_self() - c0
         sweep.write_summary(rows, folder)
         summary, claim_rows = stats.write_stats(rows, folder, seeds)
+        tables[name] = (summary, claim_rows)
         pngs = plots.plot_loss_benefit_stats(summary, folder, seeds)
         failed = [r for r in rows if r.get("status") != "ok"]
         status = status or (1 if failed else 0)
@@ -130,6 +164,8 @@ def main(argv=None):
                     "strategy, then the 3-day window; x is the use corrected for the stored-heat change "
                     "(README), PV sized on each seed's own plant.\n\n")
             (ROOT / "docs" / f"case_study_{name}.md").write_text(head + (folder / "stats.md").read_text())
+    if tables:
+        (out / "results.md").write_text(_results_markdown(tables, seeds))
     report["wall_s"] = time.perf_counter() - t_all
     report["cpu_s"] = _cpu_children() + _cpu_self() - cpu_all
     (out / "bench.json").write_text(json.dumps(report, indent=2))
