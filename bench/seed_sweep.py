@@ -99,6 +99,8 @@ def main(argv=None):
     ap.add_argument("--ks", default="0,2,4,6,8", help="MPC upper comfort bound 60 + k")
     ap.add_argument("--strategies", default=None,
                     help="families to keep (reference,clock_dhw,vgrid_var,mpc12,mpc24; default all)")
+    ap.add_argument("--only", default=None, metavar="LABELS",
+                    help='comma-separated case labels to keep, e.g. "Reference,VGrid_var dT=4,MPC24 k=0"')
     ap.add_argument("--workers", type=int, default=None, help="worker processes (default one per core)")
     ap.add_argument("--docs", action="store_true", help="write docs/case_study_*.md and docs/img/loss_benefit_*.png")
     args = ap.parse_args(argv)
@@ -119,6 +121,13 @@ def main(argv=None):
     if args.strategies:
         fams = {s.strip().lower() for s in args.strategies.split(",")}
         cases = [c for c in cases if c.strategy.lower() in fams]
+    if args.only:
+        keep = [x.strip() for x in args.only.split(",") if x.strip()]
+        unknown = [k for k in keep if k not in {c.label for c in cases}]
+        if unknown:
+            print(f"seed_sweep: --only names no case {', '.join(map(repr, unknown))}", file=sys.stderr)
+            return 2
+        cases = [c for c in cases if c.label in keep]
     periods = [p.strip() for p in args.periods.split(",") if p.strip()]
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
@@ -159,7 +168,8 @@ def main(argv=None):
                 shutil.copyfile(p, img / f"{p.stem}{suffix}.png")
             head = (f"# Case study over {len(seeds)} seeds, {name} weather\n\n"
                     f"Made by `python bench/seed_sweep.py --seeds {args.seeds} --weathers {w if name == 'synthetic' else Path(w).name}"
-                    f" --delta-ts {args.delta_ts} --ks {args.ks}` ({len(rows)} runs, {len(failed)} failed, "
+                    f" --delta-ts {args.delta_ts} --ks {args.ks}" + (f" --only '{args.only}'" if args.only else "")
+                    + f"` ({len(rows)} runs, {len(failed)} failed, "
                     f"{wall:.0f} s wall on {os.cpu_count()} cores). Every run: {DEFAULT_WARMUP_DAYS} days of warm-up under the same "
                     "strategy, then the 3-day window; x is the use corrected for the stored-heat change "
                     "(README), PV sized on each seed's own plant.\n\n")
