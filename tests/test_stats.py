@@ -125,3 +125,13 @@ def test_tiny_sweep_over_two_seeds(tmp_path):
     assert float(st["Reference"]["x"]) == 0.0 and float(st["Reference"]["x_half"]) == 0.0
     assert (out / f"loss_benefit_{day}.png").stat().st_size > 0
     assert "t-interval" in (out / "stats.md").read_text()
+
+
+@pytest.mark.parametrize("seeds", ["3-1", "", "x"])
+def test_sweep_refuses_a_bad_seed_list_before_any_work(tmp_path, seeds, capsys):
+    from pyctrl.cli import main
+
+    assert main(["neighborhood", "sweep", "--seeds", seeds, "--output", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("pyctrl neighborhood sweep: --seeds") and "\n" not in err
+    assert not (tmp_path / "o").exists()
