@@ -86,18 +86,17 @@ class MarketMPC(DHWController):
         (8) and of each tank's bidding curve (T_m).
     T_max : float, default 60.0
         degC, upper comfort bound, 60 + k with k in {0, 2, 4, 6, 8} in the paper (T_M).
-    W : float, default 3e5
+    W : float, default 1.6e5
         W, the weight of the consumption in the objective (9); the plan
         charges the tanks beyond what comfort needs only where the predicted
         PV surplus exceeds about W / 2, and otherwise puts the charging that
         comfort needs where the surplus is largest.  The paper gives no
-        value.  3e5 was chosen from a scan of MPC24 at k = 0 and k = 8
-        over W in {1e3, 3e4, 1e5, 3e5, 1e6}, both periods, seed-0 synthetic
-        scenario (bench/mpc_weight_scan.py).  Up to 3e4 the term is
-        negligible against (u + P_occ - P_PV)^2 and the MPC charges whenever
-        it may (more use than loss avoided); 3e5 is the only value above the
-        status-quo line in both periods; 1e6 lets curtailment come back
-        (see README).
+        value.  1.6e5 is set by a rule, not by the outcome
+        (bench/mpc_weight_scan.py): scaled by R_eq / V^2 the quadratic term
+        is the feeder's ohmic loss and W R_eq / V^2 the price of a watt of
+        charging in watts of loss; a watt moved into a surplus costs only the
+        part f = 0.10 that storing the heat ~5 K hotter adds (COP, standby),
+        so W = f V^2 / R_eq = 0.10 x 230^2 / 0.034 ohm.
     period : float, default 900.0
         s, the MPC step; a multiple of the scenario's 60 s step.
     a, c : float, default None
@@ -138,7 +137,7 @@ class MarketMPC(DHWController):
     SETTINGS = ("scenario", "N", "T_min", "T_max", "W", "period", "a", "c", "e", "draws", "p_dhw",
                 "p_nom", "n_dwellings", "log_market", "osqp", "report", "report_from", "keep_hardest")
 
-    def __init__(self, scenario=None, N=96, T_min=52.0, T_max=60.0, W=3e5, period=900.0,
+    def __init__(self, scenario=None, N=96, T_min=52.0, T_max=60.0, W=1.6e5, period=900.0,
                  a=None, c=None, e=None, draws=False, p_dhw=None, p_nom=1200.0, n_dwellings=None,
                  log_market=False, osqp=None, report=None, report_from=None, keep_hardest=0,
                  **unknown):
