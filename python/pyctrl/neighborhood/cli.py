@@ -117,6 +117,9 @@ def _run_configure(p):
     p.add_argument("--warmup-days", type=int, default=None, metavar="DAYS",
                    help="whole days simulated under the same strategy before the period, not counted in "
                         "the metrics (default 4; 0 for none)")
+    p.add_argument("--plant", choices=("c", "modelica"), default="c",
+                   help="c: pyctrl-sim's C plant (default); modelica: PyCtrl.Examples.Neighbourhood.CaseStudy "
+                        "in OpenModelica (compiled once, cached; Python controllers only)")
     p.add_argument("--output", "-o", required=True, metavar="DIR",
                    help="folder for metrics.json, timeseries.npz and run.json")
 
@@ -156,9 +159,12 @@ def _run_run(args):
     # A controller that crashes the process still says where (the Python stack on stderr).
     faulthandler.enable()
     try:
-        m = run_case(args.strategy, args.settings, args.period, out, seed=args.seed,
-                     scenario_dir=args.scenario, weather=args.weather, native=not args.python,
-                     warmup_days=warmup)
+        run = run_case
+        if args.plant == "modelica":
+            from .modelica_plant import run_case as run  # the same call on the omc plant
+        m = run(args.strategy, args.settings, args.period, out, seed=args.seed,
+                scenario_dir=args.scenario, weather=args.weather, native=not args.python,
+                warmup_days=warmup)
     except SimulationError as e:
         why = _settings_failure(str(e))
         if why:

@@ -271,47 +271,66 @@ def simulate(exe, scenario, target, settings, start, stop, workdir, rtol=1e-6, i
 
 
 def run_case(target, settings, period, directory, seed=0, scenario_dir=None, weather=None, native=False,
-             rtol=1e-6, sample_period=SAMPLE_PERIOD_S, identity=None, stop_time=None, omc=None,
-             build_folder=None):
+             rtol=1e-6, sample_period=SAMPLE_PERIOD_S, identity=None, warmup_days=None, stop_time=None,
+             omc=None, build_folder=None):
     """:func:`pyctrl.neighborhood.run.run_case` with the Modelica plant; returns the metrics dict.
 
-    The same scenario, target resolution (no native controllers: ``reference`` is the Python
-    rule, which native:dhw_reference mirrors) and output files; run.json records
-    ``"plant": "modelica"`` and the identity carries it, so the key differs from the C
-    plant's.  ``stop_time`` shortens the window (default the scenario's stop).
+    The same scenario (warm-up included), target resolution (no native controllers:
+    ``reference`` is the Python rule, which native:dhw_reference mirrors), MPC identification,
+    window and output files; run.json records ``"plant": "modelica"`` and the identity carries
+    it, so the key differs from the C plant's.  ``stop_time`` ends the run early (s; default the
+    scenario's stop), for tests.
     """
-    from .run import _wants_scenario, controller_target, ensure_scenario, run_identity, run_key
-    from .scenario import read_scenario
+    from . import run as _run
 
     if float(sample_period) != SAMPLE_PERIOD_S:
         raise SettingsError(f"the Modelica plant calls its controller every {SAMPLE_PERIOD_S:g} s, "
                             f"got sample period {sample_period!r}")
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
+    warmup_days = _run.check_warmup(_run.DEFAULT_WARMUP_DAYS if warmup_days is None else warmup_days, period)
     if identity is None:
-        identity = run_identity(target, settings, period, seed, weather, False, rtol, sample_period)
+        identity = _run.run_identity(target, settings, period, seed, weather, False, rtol, sample_period,
+                                     warmup_days)
     identity = dict(identity, plant="modelica")
-    key = run_key(identity)
-    scen_dir = ensure_scenario(period, seed, scenario_dir or out / "scenario", weather)
-    scenario = read_scenario(scen_dir)
+    key = _run.run_key(identity)
+    window = _run.parse_period(period)
+    scen_dir = _run.ensure_scenario(_run.scenario_period(period, warmup_days), seed,
+                                    scenario_dir or out / "scenario", weather)
+    scenario = _run.read_scenario(scen_dir)
     meta = scenario.meta
-    resolved = controller_target(target, False)
+    resolved = _run.controller_target(target, False)
     settings = dict(settings or {})
-    if "scenario" not in settings and _wants_scenario(resolved):
+    if "scenario" not in settings and _run._wants_scenario(resolved):
         settings["scenario"] = str(scen_dir.resolve())
+    mpc_report = fit_record = None
+    if _run.identifies(resolved):  # as the C plant's run: the MPC's model fitted to the C plant
+        fit_record, fitted = _run.identification_for(period, seed, scen_dir, weather)
+        mpc_report = out / "mpc_diagnostics.json"
+        settings = {**fitted, "report": str(mpc_report), "report_from": window.start, **settings}
     stop = meta["stop"] if stop_time is None else float(stop_time)
     exe, build_times = build(omc, build_folder)
     t0 = time.perf_counter()
     result, stats = simulate(exe, scen_dir, resolved, settings, meta["start"], stop, out / "omc", rtol)
     wall = time.perf_counter() - t0
-    m = _metrics.compute(result, scenario, wall_s=wall)
-    m.update({"strategy": target, "period": period, "seed": int(seed), "plant": "modelica"})
+    m = _metrics.compute(result, scenario, wall_s=wall, window_start=window.start)
+    m.update({"strategy": target, "period": period, "seed": int(seed), "warmup_days": warmup_days,
+              "plant": "modelica"})
+    if mpc_report is not None:
+        m["mpc"], _ = _run._read_json_object(mpc_report)
+        record_ident = fit_record
+    else:
+        record_ident = None
     record = {"key": key, "identity": identity, "strategy": target, "target": resolved,
               "settings": settings, "period": period, "seed": int(seed),
-              "scenario": str(scen_dir.resolve()), "start_time": meta["start"], "stop_time": stop,
+              "scenario": str(scen_dir.resolve()), "start_time": meta["start"],
+              "window_start_time": window.start, "stop_time": stop, "warmup_days": warmup_days,
               "sample_period": float(sample_period), "rtol": rtol, "model": MODEL, "plant": "modelica",
               "executable": str(exe), "stats": dict(stats, **build_times)}
-    _atomic.save_npz(out / "timeseries.npz", names=np.array(result.names), data=result.data)
+    if record_ident is not None:
+        record["identification"] = record_ident
+    rows = _metrics.window_rows(result["time"], window.start)
+    _atomic.save_npz(out / "timeseries.npz", names=np.array(result.names), data=result.data[rows])
     _atomic.write_json(out / "metrics.json", m)
     _atomic.write_json(out / "run.json", record)
     try:
