@@ -16,6 +16,7 @@ Usage: python bench/neighborhood_year.py [--days 365] [--start 2011-01-01] [--we
 import argparse
 import datetime as dt
 import json
+import os
 import resource
 import sys
 import tempfile
@@ -29,6 +30,13 @@ from pyctrl.neighborhood import scenario as nbh_scenario
 def rss_mb():
     """Peak resident memory of this process so far, in MB (ru_maxrss is in KiB on Linux)."""
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def cpu_s():
+    """CPU time of this process so far (user + system), s: on a shared, loaded machine the
+    wall time says more about the other jobs than about this one."""
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
 
 
 def period_of(start, days):
@@ -57,13 +65,15 @@ def main(argv=None):
         span = nbh_run.scenario_period(window, a.warmup_days)
         # The occupants' year and the PV profile (Context) are built for any window; the
         # plant-based PV sizing comes from its cache (built once per seed and weather).
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), cpu_s()
         scen = nbh_scenario.generate(span, 0, a.weather)
         report["scenario_build_s"] = time.perf_counter() - t0
+        report["scenario_build_cpu_s"] = cpu_s() - c0
         report["scenario_rows"], report["scenario_cols"] = scen.data.shape
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), cpu_s()
         nbh_scenario.write(scen, Path(tmp) / "scenario")
         report["scenario_write_s"] = time.perf_counter() - t0
+        report["scenario_write_cpu_s"] = cpu_s() - c0
         report["scenario_csv_mb"] = (Path(tmp) / "scenario" / "profiles.csv").stat().st_size / 1e6
         del scen
         report["rss_mb_after_scenario"] = rss_mb()
@@ -71,12 +81,14 @@ def main(argv=None):
         if a.scenario_only:
             print(json.dumps(report, indent=1))
             return 0
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), cpu_s()
         m = nbh_run.run_case("reference", None, window, Path(tmp) / "run", seed=0,
                              scenario_dir=Path(tmp) / "scenario", weather=a.weather, warmup_days=a.warmup_days)
         report["run_case_wall_s"] = time.perf_counter() - t0
+        report["run_case_cpu_s"] = cpu_s() - c0
         report["simulation_wall_s"] = m["wall_s"]
         report["rss_mb_after_run"] = rss_mb()
+        report["load_average_1min"] = os.getloadavg()[0]
         report["timeseries_npz_mb"] = (Path(tmp) / "run" / "timeseries.npz").stat().st_size / 1e6
         report["consumption_kwh"] = m["consumption_kwh"]
         report["stored_heat_change_kwh"] = m.get("stored_heat_change_kwh")

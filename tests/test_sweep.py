@@ -69,7 +69,10 @@ def test_coordinates_against_the_reference(swept):
     assert ref["x"] == 0.0 and ref["y"] == 0.0
     for r in rows[1:-1]:
         use_ref = ref["consumption_kwh"]
-        assert r["x"] == pytest.approx((r["consumption_kwh"] - use_ref) / use_ref)
+        assert r["x_uncorrected"] == pytest.approx((r["consumption_kwh"] - use_ref) / use_ref)
+        # x: the use corrected for the stored heat against the reference, at the run's own COP
+        corrected = r["consumption_kwh"] - (r["stored_heat_change_kwh"] - ref["stored_heat_change_kwh"]) / r["cop_mean"]
+        assert r["x_basis"] == "corrected" and r["x"] == pytest.approx((corrected - use_ref) / use_ref)
         loss = lambda q: q["pv_curtailed_kwh"] + q["ohmic_loss_kwh"]  # noqa: E731
         assert r["y"] == pytest.approx((loss(ref) - loss(r)) / use_ref)
     assert rows[-1]["x"] is None
