@@ -327,11 +327,14 @@ def identifies(target):
     from ..targets import resolve
 
     try:
-        from ..controllers.market_mpc import MarketMPC
         obj = resolve(controller_target(target))
     except Exception:
         return False
-    return isinstance(obj, type) and issubclass(obj, MarketMPC)
+    # By name along the MRO: importing market_mpc (OSQP, SciPy) takes seconds on a loaded
+    # machine, which every other run would pay before its first exchange (and a sweep's
+    # --run-timeout counts it).
+    return isinstance(obj, type) and any(
+        c.__name__ == "MarketMPC" and c.__module__ == "pyctrl.controllers.market_mpc" for c in obj.__mro__)
 
 
 def identification_for(period, seed, scen_dir, weather):
