@@ -6,7 +6,7 @@ factor scales the rule.
 
 Every test here runs the real plant (pyctrl-sim's neighborhood, CVODE) on the synthetic year.
 The representative windows against a whole year is a slow comparison (several minutes):
-``PYCTRL_SLOW_TESTS=1`` runs it; ``bench/pv_sizing.py --compare`` prints the figures.
+``PYCTRL_SLOW_TESTS=1`` runs it; ``bench/pv_sizing.py compare`` prints the figures.
 """
 import json
 import os
@@ -155,7 +155,7 @@ def test_windows_cover_what_they_claim():
 
 
 @pytest.mark.skipif(not os.environ.get("PYCTRL_SLOW_TESTS"), reason="a whole year of the plant (several minutes); "
-                    "set PYCTRL_SLOW_TESTS=1, or see bench/pv_sizing.py --compare")
+                    "set PYCTRL_SLOW_TESTS=1, or see bench/pv_sizing.py compare")
 def test_representative_windows_agree_with_the_whole_year(ctx):
     rep = sizing.simulate_use(ctx, "windows")
     year = sizing.simulate_use(ctx, "year")

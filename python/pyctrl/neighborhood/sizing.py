@@ -51,8 +51,8 @@ Two sets of windows (:class:`Window`: warm-up start, start, stop, weight):
 The result is cached (:func:`default_cache_dir`, one JSON file per key) under everything that
 determines it: the seed, the number of dwellings, the hash of the hourly weather year as read
 (its values, site and radiation placement, so an EPW of the synthetic year shares the synthetic
-year's entry and an edited file gets its own), the plant (its parameters' values and the SHA-256 of the ``libpyctrl_sim`` that
-ran it), the sources of the profile generators (occupants, PV, weather, scenario and this
+year's entry and an edited file gets its own), the plant (its parameters' values and the
+SHA-256 of the ``libpyctrl_sim`` that ran it), the sources of the profile generators (occupants, PV, weather, scenario and this
 module), the scenario format, the controller, the tolerance and the windows.  The sizing
 factor is not part of it: it only multiplies the result.
 """
