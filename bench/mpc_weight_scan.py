@@ -17,10 +17,11 @@ equally weighted in the paper's net saving, so W R_eq / V^2 = f:
     W = f V^2 / R_eq          f = 0.10, V = 230 V, R_eq from the feeder model
 
 With no bound active the plan charges u = (P_PV - P_occ) - W / 2: W / 2 is the net export (W)
-above which the plan stores heat beyond what comfort needs.  f: at 7 degC outdoors the map's COP
-falls from 55 to 60 degC water by about 9.5 % (Carnot ratio 1.088, and the Carnot fraction's fall
-of 0.31 %/K above 50 degC, csrc/models/neighborhood/heatpump.c), and holding 33 tanks 5 K hotter
-loses 33 x 1.6 W/K x 5 K = 0.26 kW more, about 1 % of what they draw while charging; f = 0.10.
+above which the plan stores heat beyond what comfort needs.  f: at 7 degC outdoors a unit of heat
+made at 60 instead of 55 degC water takes 10.5 % more electricity (COP ratio 1.105: the Carnot
+ratio 1.088 times the Carnot fraction's fall of 0.31 %/K above 50 degC, both from the map in
+csrc/models/neighborhood/heatpump.c); the extra standby loss of 33 tanks held 5 K hotter,
+33 x 1.6 W/K x 5 K = 0.26 kW, is small against it.  f = 0.10.
 
 Usage: python bench/mpc_weight_scan.py --output DIR [--weather FILE] [--seed 0] [--workers N]
            [--weights 1e4,5e4,1.6e5,3e5,1e6] [--ks 0] [--figure docs/img/mpc_w_scan.png]
