@@ -135,3 +135,11 @@ def test_sweep_refuses_a_bad_seed_list_before_any_work(tmp_path, seeds, capsys):
     err = capsys.readouterr().err.strip()
     assert err.startswith("pyctrl neighborhood sweep: --seeds") and "\n" not in err
     assert not (tmp_path / "o").exists()
+
+
+def test_sweep_variants_can_be_chosen():
+    from pyctrl.neighborhood import sweep
+
+    labels = [c.label for c in sweep.select_cases("clock_dhw,mpc24", None, (2, 10), (0, 8))]
+    assert labels == ["Clock_DHW dT=2", "Clock_DHW dT=10", "MPC24 k=0", "MPC24 k=8"]
+    assert len(sweep.select_cases(None)) == 21

@@ -3,8 +3,9 @@
 # The main job: install and build pyctrl, then run the paper's case study —
 # every DHW control strategy (reference, Clock_DHW, VGrid_var, MPC12, MPC24)
 # on the 33-dwelling neighbourhood in the winter and summer periods — and
-# place them in the loss-benefit space, for ONE occupant seed (seed 0) so that the
-# main job stays under 5 minutes on 2 cores.  The statistics over seeds (means with 95 %
+# place them in the loss-benefit space, for ONE occupant seed (seed 0) and the MPCs at
+# k = 0 and 8 only (k = 2, 4, 6 lie between; with the upper bound not binding they are the same
+# run), so that the main job stays under 5 minutes on 2 cores.  The statistics over seeds (means with 95 %
 # intervals, the paper's claims on paired differences) need several seeds:
 #   pyctrl neighborhood sweep --seeds 0-9 --output DIR     (or bench/seed_sweep.py)
 #
@@ -29,8 +30,8 @@ pyctrl-sim "${common[@]}" --controller native:hysteresis --output "$out/hysteres
 
 weather=()
 if [ -n "${PYCTRL_WEATHER:-}" ]; then weather=(--weather "$PYCTRL_WEATHER"); fi
-say "case study: the full sweep, both periods, seed 0 only (${PYCTRL_WEATHER:-synthetic weather})"
-pyctrl neighborhood sweep --seed 0 --output "$out/case_study" "${weather[@]}"
+say "case study: every strategy, both periods, seed 0 only, MPC k = 0 and 8 (${PYCTRL_WEATHER:-synthetic weather})"
+pyctrl neighborhood sweep --seed 0 --ks 0,8 --output "$out/case_study" "${weather[@]}"
 pyctrl neighborhood plot-day "$out/case_study/winter/Reference" --output "$out/case_study/neighbourhood_day.png"
 echo
 cat "$out/case_study/summary.md"

@@ -36,6 +36,16 @@ def _seed(text):
     return value
 
 
+def _numbers(text):
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be comma-separated numbers, got {text!r}") from None
+    if not values or any(not (v >= 0 and v < 100) for v in values):
+        raise argparse.ArgumentTypeError(f"must be numbers from 0 to 100, got {text!r}")
+    return values
+
+
 def _workers(text):
     try:
         value = int(text)
@@ -247,7 +257,7 @@ def _sweep(args, sweep, parse_period, t0):
 
     try:
         args.seed_list = parse_seeds(args.seeds) if args.seeds is not None else [args.seed]
-        cases = sweep.select_cases(args.strategies, args.settings)
+        cases = sweep.select_cases(args.strategies, args.settings, args.delta_ts, args.ks)
         periods = [p.strip() for p in args.periods.split(",") if p.strip()]
         if not periods:
             raise sweep.SettingsError(f"--periods {args.periods!r} names no period")

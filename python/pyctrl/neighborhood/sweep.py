@@ -179,7 +179,7 @@ def check_case(case):
                             f"{', '.join(map(repr, unknown))}; it takes: {', '.join(known) or 'none'}")
 
 
-def select_cases(spec, extra_settings=None):
+def select_cases(spec, extra_settings=None, delta_ts=None, ks=None):
     """Cases from a comma-separated list of families (reference, clock_dhw, vgrid_var, mpc12,
     mpc24) and user targets ("module:Class"); None means all the default cases.
 
@@ -190,7 +190,8 @@ def select_cases(spec, extra_settings=None):
     that label.  A case given twice is run once.
     """
     extra = dict(extra_settings or {})
-    cases = default_cases()
+    # delta_ts / ks: the families' variants (default the paper's 2..10 K and k = 0..8).
+    cases = default_cases(tuple(delta_ts) if delta_ts else (2, 4, 6, 8, 10), tuple(ks) if ks else (0, 2, 4, 6, 8))
     if spec is None:
         chosen = cases
     else:
