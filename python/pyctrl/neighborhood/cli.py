@@ -199,10 +199,20 @@ def _sweep_configure(p):
     p.add_argument("--strategies", default=None, metavar="LIST",
                    help="comma-separated families (reference, clock_dhw, vgrid_var, mpc12, mpc24) and user "
                         "controllers as package.module:Class (default: all the paper's strategies)")
+    p.add_argument("--delta-ts", type=_numbers, default=None, metavar="LIST",
+                   help="the delta T (K) of Clock_DHW and VGrid_var (default 2,4,6,8,10)")
+    p.add_argument("--ks", type=_numbers, default=None, metavar="LIST",
+                   help="the k of MPC12 and MPC24, upper comfort bound 60 + k (default 0,2,4,6,8)")
     p.add_argument("--settings", "-s", type=json_object, default=None, metavar="JSON",
                    help="settings added to every chosen strategy; each name must be one the strategy "
                         "takes, and not one its family varies (delta_T, N, T_max)")
-    p.add_argument("--seed", type=_seed, default=0, help="scenario seed, 0 or more (default 0)")
+    seeds = p.add_mutually_exclusive_group()
+    seeds.add_argument("--seed", type=_seed, default=0, help="scenario seed, 0 or more (default 0)")
+    seeds.add_argument("--seeds", default=None, metavar="LIST",
+                       help="several seeds, each its own scenario (occupants and PV), as a list and/or "
+                            "ranges: 0-9, 0,3,5-7; every strategy runs on every seed, runs go into "
+                            "OUTPUT/seed<N>/, and stats.md gives each strategy's mean with its 95 %% "
+                            "interval over seeds and the paper's claims tested on paired differences")
     p.add_argument("--weather", metavar="FILE", default=None, help="EPW or .mos file (default synthetic)")
     p.add_argument("--dask", metavar="ADDRESS", default=None,
                    help="run on this Dask distributed scheduler (e.g. tcp://127.0.0.1:8786) "
