@@ -346,7 +346,8 @@ class MarketMPC(DHWController):
         """What the run layer records in metrics.json, over the plans at or after ``report_from``.
 
         Keys: plans, fallbacks; qp_iterations_median/p95/max/mean, qp_retries
-        (cold restarts, whole run), relaxed_plans (plans whose comfort bounds
+        (cold restarts, whole run), qp_exact_solves (solves OSQP left unsolved and
+        the condensed SLSQP solved, whole run), relaxed_plans (plans whose comfort bounds
         were relaxed to the reachable trajectory, pyctrl.mpc.qp); bias_mean_k,
         bias_std_k, bias_n (theta_0 of a plan minus theta_1 of the plan before,
         K per 900 s step); bias_model_mean_k/_std_k (the same with the power
@@ -374,7 +375,8 @@ class MarketMPC(DHWController):
             "plans": d["plans"], "fallbacks": d["fallbacks"],
             "qp_iterations_median": stat(it, np.median), "qp_iterations_p95": stat(it, lambda x: np.percentile(x, 95)),
             "qp_iterations_max": stat(it, np.max), "qp_iterations_mean": stat(it, np.mean),
-            "qp_retries": self.qp.stats["retries"], "relaxed_plans": int(d["relaxed"]),
+            "qp_retries": self.qp.stats["retries"], "qp_exact_solves": self.qp.stats["exact"],
+            "relaxed_plans": int(d["relaxed"]),
             "bias_mean_k": stat(bias, np.mean), "bias_std_k": stat(bias, np.std), "bias_n": int(len(bias)),
             "bias_model_mean_k": stat(bm, np.mean), "bias_model_std_k": stat(bm, np.std),
             "cleared_kwh": d["cleared_wh"] / 1000.0, "delivered_kwh": d["delivered_wh"] / 1000.0,
