@@ -40,8 +40,8 @@ def cold(omc, scenario, meta, work):
               f'loadFile("{package}"); getErrorString();\n'
               f'simulate({modelica_plant.MODEL}, startTime={meta["start"]!r}, stopTime={meta["stop"]!r}, '
               f'tolerance=1e-6, stepSize=60, method="{modelica_plant.SOLVER}", fileNamePrefix="CaseStudy", '
-              f'variableFilter="time", simflags="-override=scenario={scenario} -lv=LOG_STATS"); '
-              f'getErrorString();\n')
+              f'variableFilter="time", simflags="-override=scenario={scenario} '
+              f'-initialStepSize={modelica_plant.INITIAL_STEP_S!r} -lv=LOG_STATS"); getErrorString();\n')
     t0 = time.perf_counter()
     out = _omc.run_script(omc, script, work, timeout=7200, name="cold.mos")
     wall = time.perf_counter() - t0

@@ -75,10 +75,20 @@ def result_names(n=interface.N_DWELLINGS):
     return names + list(PLANT_OUTPUTS)
 
 
+#: What CaseStudy is compiled from, in the package: a change elsewhere (another example)
+#: keeps the compiled model.
+SOURCES = ("package.mo", "package.order", "Controller.mo", "exchange.mo", "Blocks", "Interfaces",
+           "Examples/package.mo", "Examples/Neighbourhood", "Resources/Include")
+
+
 def _sources_key(package, omc):
     h = hashlib.sha256()
-    for p in sorted(Path(package).rglob("*")):
-        if p.suffix in (".mo", ".order") and p.is_file():
+    files = []
+    for name in SOURCES:
+        p = Path(package) / name
+        files += sorted(p.rglob("*")) if p.is_dir() else [p]
+    for p in files:
+        if p.is_file():
             h.update(str(p.relative_to(package)).encode())
             h.update(p.read_bytes())
     h.update(str(omc).encode())
@@ -237,14 +247,17 @@ def simulate(exe, scenario, target, settings, start, stop, workdir, rtol=1e-6, i
     mat = workdir / f"{PREFIX}_res.mat"
     keep = list(keep or result_names())
     # Only what is kept goes into the result file (all variables are 10^4 columns).
-    pattern = "|".join(re.escape(n).replace(r"\[", r"\[").replace(r"\]", r"\]") for n in
-                       sorted({re.sub(r"\[\d+\]$", "", n) for n in keep}))
+    pattern = "|".join(re.escape(n) for n in sorted({re.sub(r"\[\d+\]$", "", n) for n in keep}))
     args = [f"-overrideFile={ofile}", f"-startTime={float(start)!r}", f"-stopTime={float(stop)!r}",
             f"-stepSize={float(interval)!r}", f"-tolerance={float(rtol)!r}", f"-s={SOLVER}",
             f"-initialStepSize={INITIAL_STEP_S!r}", "-lv=LOG_STATS",
             f"-r={mat}",
             f"-variableFilter=({pattern})(\\[[0-9]+\\])?"]
     env = _omc.environment(_omc.find_omc() or Path(exe))
+    try:
+        mat.unlink()  # an earlier run's result must not pass for this one's
+    except FileNotFoundError:
+        pass
     t0 = time.perf_counter()
     try:
         p = _omc.run_executable(exe, args, cwd=workdir, timeout=timeout, env=env)
