@@ -229,9 +229,12 @@ def omc_bench(tmp_path_factory):
 
     methods = ["native", "omc_native", "omc_pyctrl"] + ([] if _buildings_reason() else ["omc_buildings"])
     out = tmp_path_factory.mktemp("coupling_omc")
-    rc = main(["bench", "coupling", "--models", "room", "--methods", ",".join(methods), "--days",
-               repr(OMC_HORIZON_DAYS), "--steps", repr(OMC_STEP), "--repeat", "1", "--quiet", "--output", str(out)])
-    assert rc == 0
+    # A child process, so that a failure shows the benchmark's own message.
+    p = subprocess.run([sys.executable, "-c", "import sys; from pyctrl.cli import main; sys.exit(main(sys.argv[1:]))",
+                        "bench", "coupling", "--models", "room", "--methods", ",".join(methods), "--days",
+                        repr(OMC_HORIZON_DAYS), "--steps", repr(OMC_STEP), "--repeat", "1", "--quiet",
+                        "--output", str(out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr[-4000:]
     return out, methods
 
 

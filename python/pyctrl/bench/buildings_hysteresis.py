@@ -36,12 +36,15 @@ def _step(on, x):
 
 def hysteresis(u, state):
     """One sample: ``u`` a float or a list of floats, ``state`` None or the list of flags returned last time."""
-    if isinstance(u, float):
-        on = _step(state[0] if state is not None else False, u)
-        # A new list each time: Buildings keeps a pointer into the list it
-        # got back, so the state must be what this call returns.
-        return [1.0 if on else 0.0, [on]]
+    scalar = isinstance(u, float)
+    xs = [u] if scalar else u
     if state is None:
-        state = [False] * len(u)
-    flags = [_step(on, x) for on, x in zip(state, u)]
-    return [[1.0 if on else 0.0 for on in flags], flags]
+        state = [False] * len(xs)
+    # The same list is updated and handed back at every call: Buildings
+    # releases a reference to the object it passes in that it never took
+    # (and keeps the list it got back without one), so an object returned
+    # anew at each call would be freed while Buildings still points to it.
+    for i, x in enumerate(xs):
+        state[i] = _step(state[i], x)
+    y = [1.0 if on else 0.0 for on in state]
+    return [y[0] if scalar else y, state]

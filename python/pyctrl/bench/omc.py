@@ -296,7 +296,8 @@ def compile_model(model: str, method: str, folder: Path, weather: Optional[str],
     return Executable(model, method, folder, exe, env)
 
 
-_TIMER = re.compile(r"^\|.*?\|\s+([0-9.eE+-]+)s\s+(?:\[\s*[0-9.]+%\]\s+)?(\S.*?)\s*$")
+# "|  ...  | |   0.154612s [ 54.1%] simulation"; the share can be "[-nan%]" in a very short run.
+_TIMER = re.compile(r"^\|.*?\|\s+([0-9.eE+-]+)s\s+(?:\[[^\]]*\]\s+)?(\S.*?)\s*$")
 _COUNT = re.compile(r"^\|.*?\|\s+(\d+)\s+(time events|state events|steps taken|calls of functionODE|"
                     r"evaluations of jacobian)\s*$")
 
@@ -390,6 +391,11 @@ def run_executable(ex: Executable, step: float, stop_time: float, rtol: float, r
     # The process's CPU time (user + system): less sensitive than omc's real-time timers to
     # other work on a shared machine (runs are sequential, so the children's delta is this run).
     stats["process cpu"] = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    missing = [k for k in ("pre-initialization", "initialization", "simulation", "event-handling", "total")
+               if k not in stats]
+    if missing:
+        raise RuntimeError(f"{ex.method} on {ex.model} at step {step:g} s: no {', '.join(missing)} timer in "
+                           f"omc's LOG_STATS output of {' '.join(cmd)}:\n{p.stdout[-3000:]}")
     if stats.get("time events", 0) < n + 1:
         raise RuntimeError(f"{ex.method} on {ex.model}: {stats.get('time events', 0)} time events for {n + 1} "
                            f"samples; did -override of {m.period} take effect?")
