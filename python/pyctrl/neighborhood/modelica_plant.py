@@ -49,6 +49,8 @@ INITIAL_STEP_S = 20.0
 CACHE_ENV = "PYCTRL_CACHE_DIR"
 #: The C plant's per-dwelling outputs (result columns NAME[k]) besides the measurements.
 DWELLING_OUTPUTS = ("COP", "Q_hp", "T_cond", "T_zone")
+#: C state columns NAME[k] the metrics read (the stored heat), and the twin's variables.
+DWELLING_STATES = {"T_mass": "dw[{k}].zone.T_mass", "T_slab": "dw[{k}].zone.T_slab"}
 #: Its neighbourhood outputs (running totals and the feeder now).
 PLANT_OUTPUTS = ("hp_kwh", "household_kwh", "consumption_kwh", "pv_produced_kwh", "pv_curtailed_kwh",
                  "ohmic_loss_kwh", "import_kwh", "export_kwh", "self_consumption_head", "dhw_cold_draws",
@@ -70,9 +72,17 @@ def package_dir():
 def result_names(n=interface.N_DWELLINGS):
     """The columns a run keeps: the C plant's names (time, T_out, measurements, outputs, metrics)."""
     names = list(interface.measurement_names(n))
-    for q in DWELLING_OUTPUTS:
+    for q in DWELLING_OUTPUTS + tuple(DWELLING_STATES):
         names += [f"{q}[{k}]" for k in range(1, n + 1)]
     return names + list(PLANT_OUTPUTS)
+
+
+def _twin_name(name):
+    """The CaseStudy variable of a result column (the same name but for the C states)."""
+    m = re.fullmatch(r"(\w+)\[(\d+)\]", name)
+    if m and m.group(1) in DWELLING_STATES:
+        return DWELLING_STATES[m.group(1)].format(k=m.group(2))
+    return name
 
 
 #: What CaseStudy is compiled from, in the package: a change elsewhere (another example)
@@ -220,12 +230,13 @@ def log_stats(text):
 
 
 def simulate(exe, scenario, target, settings, start, stop, workdir, rtol=1e-6, interval=SAMPLE_PERIOD_S,
-             timeout=7200, keep=None, params=None):
+             timeout=7200, keep=None, params=None, keep_mat=False):
     """Run the compiled CaseStudy once; returns ``(Result, stats)``.
 
     ``scenario`` the scenario folder; ``target``/``settings`` the controller (settings a dict);
     ``start``/``stop`` in s; ``keep`` the result columns (default :func:`result_names`).
     ``params``: plant parameters by their C names ({"V_trip": 245.0}), set in the record ``par``.
+    ``keep_mat``: leave omc's result file (workdir/CaseStudy_res.mat) in place.
     ``stats``: wall time and the ``-lv=LOG_STATS`` timers.  A failed run is a
     :class:`~pyctrl.errors.SimulationError` with omc's messages.
     """
@@ -247,12 +258,14 @@ def simulate(exe, scenario, target, settings, start, stop, workdir, rtol=1e-6, i
     mat = workdir / f"{PREFIX}_res.mat"
     keep = list(keep or result_names())
     # Only what is kept goes into the result file (all variables are 10^4 columns).
-    pattern = "|".join(re.escape(n) for n in sorted({re.sub(r"\[\d+\]$", "", n) for n in keep}))
+    twin = [_twin_name(n) for n in keep]
+    pattern = "|".join(re.escape(n) for n in sorted({re.sub(r"\[\d+\]", "[*]", n) for n in twin}))
+    pattern = pattern.replace(r"\[\*\]", r"\[[0-9]+\]")
     args = [f"-overrideFile={ofile}", f"-startTime={float(start)!r}", f"-stopTime={float(stop)!r}",
             f"-stepSize={float(interval)!r}", f"-tolerance={float(rtol)!r}", f"-s={SOLVER}",
             f"-initialStepSize={INITIAL_STEP_S!r}", "-lv=LOG_STATS",
             f"-r={mat}",
-            f"-variableFilter=({pattern})(\\[[0-9]+\\])?"]
+            f"-variableFilter=({pattern})"]
     env = _omc.environment(_omc.find_omc() or Path(exe))
     try:
         mat.unlink()  # an earlier run's result must not pass for this one's
@@ -270,7 +283,10 @@ def simulate(exe, scenario, target, settings, start, stop, workdir, rtol=1e-6, i
         lines = [ln for ln in text.splitlines() if "LOG_STATS" not in ln and "| timer" not in ln]
         raise SimulationError(f"{exe.name} (OpenModelica, {MODEL}) failed with exit status {p.returncode}; "
                               f"log {workdir / 'omc.log'}:\n" + "\n".join(lines[-40:]))
-    cols = _omc.read_result(mat, keep)
+    read = _omc.read_result(mat, twin)
+    cols = {name: read[t] for name, t in zip(keep, twin)}
+    if not keep_mat:
+        mat.unlink()  # tens of MB for three days; the kept columns are returned
     t = cols["time"]
     # the row after the event at each sample (omc writes an event instant twice)
     samples = start + SAMPLE_PERIOD_S * np.arange(int(np.floor((stop - start) / SAMPLE_PERIOD_S + 1e-9)) + 1)
