@@ -24,7 +24,8 @@ protected
   Real w "Weight";
   Real byRatio, byCarnot, cop35 "The 35 degC line";
   Real etaFall "Fall of the Carnot fraction per K of water above 50 degC";
-  Real carnot, fraction;
+  Real carnot "Carnot COP at the actual lift over the Carnot COP on the 50 degC line";
+  Real fraction "Carnot fraction left after its fall above 50 degC, relative to the 50 degC line";
 algorithm
   to := if T_out < T_out_max then T_out else T_out_max;
   i := 2;

@@ -18,13 +18,18 @@ function powerFlow "Backward-forward sweep of a radial feeder: node voltages, oh
   output Real P_loss(unit="W") "Sum over branches of |I|^2 R";
   output Real P_head(unit="W") "Active power the source delivers into node 1 (negative: export upstream)";
 protected
-  Integer n = size(P, 1);
-  Integer nb = size(child, 1);
+  Integer n = size(P, 1) "Number of nodes";
+  Integer nb = size(child, 1) "Number of branches";
   Real vr[size(P, 1)], vi[size(P, 1)] "Node voltages";
   Real jr[size(P, 1)], ji[size(P, 1)] "Current from the parent into each node";
-  Real m2, ur, ui, d, change;
-  Integer c, it;
-  Boolean converged;
+  Real m2 "Squared voltage magnitude of a node";
+  Real ur "Real part of the new voltage of a node";
+  Real ui "Imaginary part of the new voltage of a node";
+  Real d "Change of one node voltage in this iteration";
+  Real change "Largest voltage change in this iteration";
+  Integer c "Child node of the current branch";
+  Integer it "Iterations so far";
+  Boolean converged "No voltage moved by more than tol*V_source in the last iteration";
 algorithm
   for k in 1:n loop
     assert(P[k] == P[k] and abs(P[k]) < 1e300, "feeder: injection at node " + String(k) + " is not finite (" + String(P[k]) + " W)");
