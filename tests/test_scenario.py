@@ -233,3 +233,29 @@ def test_scenario_refuses_a_year_with_a_gap_and_a_table_without_wind(tmp_path):
     year = weather.synthetic(seed=1)
     with pytest.raises(SettingsError, match="no wind speed"):
         hourly(year, "synthetic(seed=1)")
+
+
+def test_the_pv_factor_scales_the_sizing_and_is_recorded(winter, tmp_path):
+    """--pv-factor multiplies the plant-based rule (the yearly use is reused from the cache)."""
+    base = json.loads((winter / "scenario.json").read_text())
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO / "python"), os.environ.get("PYTHONPATH", "")]))
+    p = subprocess.run([sys.executable, "-m", "pyctrl.cli", "neighborhood", "scenario", "--period", "winter",
+                        "--seed", "5", "--pv-factor", "1.2", "--output", str(tmp_path / "f12")],
+                       capture_output=True, text=True, env=env, timeout=600)
+    assert p.returncode == 0, p.stderr
+    meta = json.loads((tmp_path / "f12" / "scenario.json").read_text())
+    assert meta["pv_sizing"]["factor"] == 1.2
+    # whole 230 Wp panels: the total moves by the factor within a panel per dwelling
+    assert sum(meta["pv_kwp"]) == pytest.approx(1.2 * sum(base["pv_kwp"]), abs=0.23 * N_DWELLINGS)
+    assert meta["pv_use_ratio_total"] == pytest.approx(1.2 * base["pv_use_ratio_total"], rel=0.03)
+
+
+@pytest.mark.parametrize("factor", ["0", "-1", "11"])
+def test_a_pv_factor_outside_its_range_is_refused_before_any_work(tmp_path, factor):
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO / "python"), os.environ.get("PYTHONPATH", "")]))
+    p = subprocess.run([sys.executable, "-m", "pyctrl.cli", "neighborhood", "scenario", "--period", "winter",
+                        "--pv-factor", factor, "--output", str(tmp_path / "out")],
+                       capture_output=True, text=True, env=env, timeout=120)
+    assert p.returncode == 2, p.stderr
+    assert "--pv-factor must be in (0, 10]" in p.stderr and "Traceback" not in p.stderr
+    assert not (tmp_path / "out" / "scenario.json").exists()

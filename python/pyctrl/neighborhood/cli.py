@@ -84,6 +84,8 @@ def _scenario_configure(p):
                    help="EPW or Modelica .mos weather file (default: the synthetic year)")
     p.add_argument("--output", "-o", required=True, metavar="DIR",
                    help="folder to write scenario.json and profiles.csv into")
+    p.add_argument("--pv-factor", type=float, default=1.0, metavar="F",
+                   help="PV size over the dwelling's simulated yearly use, in (0, 10] (default 1.0: the paper's rule)")
 
 
 def _scenario_run(args):
@@ -96,10 +98,12 @@ def _scenario_run(args):
         parse_period(args.period)
         _check_weather(args.weather)
         check_output_dir(args.output)
+        if not 0.0 < args.pv_factor <= 10.0:
+            raise PyctrlError(f"--pv-factor must be in (0, 10], got {args.pv_factor:g}")
     except PyctrlError as e:
         return _fail("scenario", e, EXIT_BAD_INPUT)
     try:
-        s = write_scenario(args.output, args.period, args.seed, args.weather)
+        s = write_scenario(args.output, args.period, args.seed, args.weather, pv_factor=args.pv_factor)
     except PyctrlError as e:
         return _fail("scenario", e, EXIT_BAD_INPUT)
     except OSError as e:
