@@ -28,3 +28,23 @@ def fixtures_dir():
 def pytest_configure(config):
     # tools/test.sh runs these in its own "OpenModelica stage" (-m openmodelica).
     config.addinivalue_line("markers", "openmodelica: needs OpenModelica's omc (tests/test_omc.py and the like)")
+
+
+@pytest.fixture(scope="session")
+def omc_msl():
+    """omc that can load the Modelica Standard Library 4.1.0 (the examples that read tables need it).
+
+    Skips with the reason when there is none, or fails where the run demands OpenModelica
+    (PYCTRL_REQUIRE_OPENMODELICA=1)."""
+    from pyctrl import _omc
+
+    path = _omc.find_omc()
+    msg = _omc.not_found_message() if path is None else None
+    if path is not None and not _omc.has_library(path, "Modelica", "4.1.0"):
+        msg = (f"{path} cannot load the Modelica Standard Library 4.1.0 (set OPENMODELICALIBRARY "
+               f"to the folder holding 'Modelica 4.1.0')")
+    if msg is not None:
+        if _omc.required():
+            pytest.fail(f"{msg} ({_omc.REQUIRE_ENV}=1)")
+        pytest.skip(msg)
+    return path

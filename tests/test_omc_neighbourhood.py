@@ -66,19 +66,9 @@ CASES = {
 
 
 @pytest.fixture(scope="module")
-def omc():
-    path = _omc.find_omc()
-    if path is None:
-        if _omc.required():
-            pytest.fail(_omc.not_found_message() + f" ({_omc.REQUIRE_ENV}=1)")
-        pytest.skip(_omc.not_found_message())
-    if not _omc.has_library(path, "Modelica", "4.1.0"):
-        msg = (f"{path} cannot load the Modelica Standard Library 4.1.0 (set OPENMODELICALIBRARY "
-               f"to the folder holding 'Modelica 4.1.0')")
-        if _omc.required():
-            pytest.fail(msg)
-        pytest.skip(msg)
-    return path
+def omc(omc_msl):
+    # The model reads its tables with the MSL (conftest.omc_msl skips or fails without it).
+    return omc_msl
 
 
 @pytest.fixture(scope="module")

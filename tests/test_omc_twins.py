@@ -73,21 +73,9 @@ STATE_NAME = {"building": lambda n: n, "hydronic": hydronic_state_name}
 
 
 @pytest.fixture(scope="module")
-def omc():
-    path = _omc.find_omc()
-    if path is None:
-        if _omc.required():
-            pytest.fail(_omc.not_found_message() + f" ({_omc.REQUIRE_ENV}=1)")
-        pytest.skip(_omc.not_found_message())
-    # The twins read their weather with the MSL; without it every compile would
-    # fail with a long omc log instead of this line.
-    if not _omc.has_library(path, "Modelica", "4.1.0"):
-        msg = (f"{path} cannot load the Modelica Standard Library 4.1.0 (set OPENMODELICALIBRARY "
-               f"to the folder holding 'Modelica 4.1.0')")
-        if _omc.required():
-            pytest.fail(msg)
-        pytest.skip(msg)
-    return path
+def omc(omc_msl):
+    # The model reads its tables with the MSL (conftest.omc_msl skips or fails without it).
+    return omc_msl
 
 
 @pytest.fixture(scope="module")
