@@ -48,3 +48,16 @@ def omc_msl():
             pytest.fail(f"{msg} ({_omc.REQUIRE_ENV}=1)")
         pytest.skip(msg)
     return path
+
+
+def pyctrl_child_env(**extra):
+    """Environment for a child ``python -m pyctrl...``: the pyctrl this session imports.
+
+    Prepending the source tree's python/ instead would make the child import a
+    pyctrl without its built libraries (``_lib``) whenever the tests run against
+    an installed package, as in CI.
+    """
+    from pyctrl.bench.methods import child_env
+    env = child_env()
+    env.update(extra)
+    return env

@@ -25,7 +25,8 @@ from pyctrl import _paths  # noqa: E402
 from pyctrl.controllers.hysteresis import Hysteresis  # noqa: E402
 from pyctrl.fmu import FMUExportError, export_fmu  # noqa: E402
 
-REPO = Path(__file__).resolve().parents[1]
+from conftest import pyctrl_child_env  # noqa: E402
+
 WEEK = 604800.0
 PERIOD = 900.0
 
@@ -178,7 +179,7 @@ def test_export_errors_name_the_problem(tmp_path):
 
 
 def test_cli_export(tmp_path):
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO / "python"), os.environ.get("PYTHONPATH", "")]))
+    env = pyctrl_child_env()
     out = tmp_path / "cli.fmu"
     proc = subprocess.run([sys.executable, "-m", "pyctrl.cli", "fmu", "export", "room", "--output", str(out)],
                           capture_output=True, text=True, env=env, timeout=300)
@@ -200,8 +201,7 @@ def _writable_by_us(folder):
 
 def test_cli_refuses_a_bad_model_or_output_before_compiling(tmp_path):
     # CC names no compiler: had the export got as far as compiling, it would say so instead.
-    env = dict(os.environ, CC=str(tmp_path / "no-such-cc"),
-               PYTHONPATH=os.pathsep.join([str(REPO / "python"), os.environ.get("PYTHONPATH", "")]))
+    env = pyctrl_child_env(CC=str(tmp_path / "no-such-cc"))
     a_file = tmp_path / "a_file"
     a_file.write_text("")
     (tmp_path / "a_folder.fmu").mkdir()

@@ -176,9 +176,8 @@ def test_heat_pump_electricity_is_its_heat_over_its_cop(winter_day):
 def map_cop(t_cond, t_out):
     """The C map (heatpump.c) at these points, through tests/c/nbh_hp_probe; its own checks
     against the reference's figures are in tests/test_heatpump_map.py."""
-    exe = _paths.sim_executable().parents[2] / "tests" / "c" / "nbh_hp_probe"
-    if not exe.is_file():
-        pytest.skip(f"{exe} is not built (cmake --build build)")
+    from test_heatpump_map import probe_path  # the one place that finds the probe
+    exe = probe_path()
     lines = "".join(f"cop {float(a)!r} {float(b)!r}\n" for a, b in zip(t_cond, t_out))
     out = subprocess.run([str(exe)], input=lines, capture_output=True, text=True, check=True)
     return np.array([float(x) for x in out.stdout.split()])

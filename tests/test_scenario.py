@@ -19,6 +19,8 @@ from pyctrl.neighborhood.interface import N_DWELLINGS
 from pyctrl.neighborhood.periods import parse_period
 from pyctrl.neighborhood.scenario import column_names, read_scenario, write_scenario
 
+from conftest import pyctrl_child_env  # noqa: E402
+
 REPO = Path(__file__).resolve().parents[1]
 WEATHER = REPO.parent / "shared" / "data" / "weather"
 EPW = WEATHER / "BEL_VLG_Uccle.064470_TMYx.2007-2021.epw"
@@ -184,7 +186,7 @@ def _write_epw(path, table):
 
 
 def _scenario_cli(tmp_path, weather_file):
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO / "python"), os.environ.get("PYTHONPATH", "")]))
+    env = pyctrl_child_env()
     return subprocess.run([sys.executable, "-m", "pyctrl.cli", "neighborhood", "scenario", "--period", "winter",
                            "--weather", str(weather_file), "--output", str(tmp_path / "out")],
                           capture_output=True, text=True, env=env, timeout=300)
@@ -238,7 +240,7 @@ def test_scenario_refuses_a_year_with_a_gap_and_a_table_without_wind(tmp_path):
 def test_the_pv_factor_scales_the_sizing_and_is_recorded(winter, tmp_path):
     """--pv-factor multiplies the plant-based rule (the yearly use is reused from the cache)."""
     base = json.loads((winter / "scenario.json").read_text())
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO / "python"), os.environ.get("PYTHONPATH", "")]))
+    env = pyctrl_child_env()
     p = subprocess.run([sys.executable, "-m", "pyctrl.cli", "neighborhood", "scenario", "--period", "winter",
                         "--seed", "5", "--pv-factor", "1.2", "--output", str(tmp_path / "f12")],
                        capture_output=True, text=True, env=env, timeout=600)
@@ -252,7 +254,7 @@ def test_the_pv_factor_scales_the_sizing_and_is_recorded(winter, tmp_path):
 
 @pytest.mark.parametrize("factor", ["0", "-1", "11"])
 def test_a_pv_factor_outside_its_range_is_refused_before_any_work(tmp_path, factor):
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO / "python"), os.environ.get("PYTHONPATH", "")]))
+    env = pyctrl_child_env()
     p = subprocess.run([sys.executable, "-m", "pyctrl.cli", "neighborhood", "scenario", "--period", "winter",
                         "--pv-factor", factor, "--output", str(tmp_path / "out")],
                        capture_output=True, text=True, env=env, timeout=120)
