@@ -76,6 +76,23 @@ PYCTRL_SIM_API int pyctrl_sim_run_state(const char *model, const char *controlle
                                         const char *params, const char *output, const char *initial_state,
                                         const char *final_state, pyctrl_sim_result **result);
 
+/**
+ * pyctrl_sim_run_state() that keeps only some columns in the in-memory
+ * result: what a long run needs, since every row of every column of the
+ * neighbourhood (956) is 11 MB per simulated day.  The output file, if
+ * any, still gets every column.
+ *
+ * @param columns  comma-separated column names to keep, in the result's
+ *                 order ("time" is always kept, first); NULL or "" keeps
+ *                 all.  A name the model's result does not have is
+ *                 PYCTRL_SIM_EINVAL, before anything runs.
+ */
+PYCTRL_SIM_API int pyctrl_sim_run_columns(const char *model, const char *controller, const char *settings,
+                                          double start_time, double stop_time, double period, double rtol,
+                                          const char *params, const char *output, const char *initial_state,
+                                          const char *final_state, const char *columns,
+                                          pyctrl_sim_result **result);
+
 PYCTRL_SIM_API int pyctrl_sim_result_rows(const pyctrl_sim_result *r);
 PYCTRL_SIM_API int pyctrl_sim_result_cols(const pyctrl_sim_result *r);
 /** Name of column col (0 is "time"), or NULL if out of range. */

@@ -317,10 +317,10 @@ static int apply_params(const pyctrl_model *m, double *p, const char **strings, 
 
 /* ---- the run ---- */
 
-static void fill_row(const sim_state *s, const pyctrl_sim_result *r, double t, const double *x, double *row)
+static void fill_row(const sim_state *s, int cols, double t, const double *x, double *row)
 {
     int c;
-    for (c = 0; c < r->cols; c++) {
+    for (c = 0; c < cols; c++) {
         const column *col = &s->columns[c];
         switch (col->source) {
         case SRC_TIME: row[c] = t; break;
@@ -328,6 +328,14 @@ static void fill_row(const sim_state *s, const pyctrl_sim_result *r, double t, c
         case SRC_OUTPUT: row[c] = s->out[col->index]; break;
         case SRC_INPUT: row[c] = s->u[col->index]; break;
         }
+    }
+}
+
+static void keep_row(const int *keep, int cols, const double *full, double *row)
+{
+    int c;
+    for (c = 0; c < cols; c++) {
+        row[c] = full[keep[c]];
     }
 }
 
@@ -391,6 +399,66 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
                          double stop_time, double period, double rtol, const char *params, const char *output,
                          const char *initial_state, const char *final_state, pyctrl_sim_result **result)
 {
+    return pyctrl_sim_run_columns(model, controller, settings, start_time, stop_time, period, rtol, params, output,
+                                  initial_state, final_state, NULL, result);
+}
+
+/* keep[i] = the full row's index of result column i, for the names in
+ * columns ("time" first, always); returns the count, or -1 with the error
+ * set for a name the row does not have or one given twice. */
+static int select_columns(const pyctrl_model *m, const char *columns, const char **names, int n_all, int *keep,
+                          const char **kept_names)
+{
+    const char *s = columns;
+    int n = 1, c;
+    keep[0] = 0;
+    kept_names[0] = names[0];
+    while (*s != '\0') {
+        const char *comma = strchr(s, ',');
+        size_t len = comma != NULL ? (size_t)(comma - s) : strlen(s);
+        while (len > 0 && *s == ' ') {
+            s++;
+            len--;
+        }
+        while (len > 0 && s[len - 1] == ' ') {
+            len--;
+        }
+        if (len > 0) {
+            int found = -1, dup = 0, i;
+            for (c = 0; c < n_all; c++) {
+                if (strlen(names[c]) == len && strncmp(names[c], s, len) == 0) {
+                    found = c;
+                    break;
+                }
+            }
+            if (found < 0) {
+                sim_set_error("pyctrl-sim: column \"%.*s\" asked for is not in the result of model %s (see "
+                              "--describe: states, outputs and inputs)",
+                              (int)len, s, m->name);
+                return -1;
+            }
+            for (i = 0; i < n; i++) {
+                dup |= keep[i] == found;
+            }
+            if (!dup) { /* "time" and repeats are kept once */
+                keep[n] = found;
+                kept_names[n] = names[found];
+                n++;
+            }
+        }
+        if (comma == NULL) {
+            break;
+        }
+        s = comma + 1;
+    }
+    return n;
+}
+
+int pyctrl_sim_run_columns(const char *model, const char *controller, const char *settings, double start_time,
+                           double stop_time, double period, double rtol, const char *params, const char *output,
+                           const char *initial_state, const char *final_state, const char *columns,
+                           pyctrl_sim_result **result)
+{
     const pyctrl_model *m = NULL;
     const sim_controller_ops *ops = NULL;
     sim_state s;
@@ -399,7 +467,9 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
     sim_integrator *integ = NULL;
     void *ctrl = NULL;
     const double *xd;
-    double *row;
+    double *row, *full = NULL;
+    int *keep = NULL, n_all = 0;
+    const char **all_names = NULL;
     double n_samples_d, t_prev, t_last_sample, t_file = 0.0;
     long k, n_samples;
     int rc = PYCTRL_SIM_EINVAL;
@@ -534,7 +604,27 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
         sim_set_error("pyctrl-sim: out of memory setting up model %s", m->name);
         goto cleanup;
     }
-    r->cols = build_columns(m, s.columns, r->names, s.descriptions);
+    all_names = calloc((size_t)ncols_max, sizeof *all_names);
+    keep = calloc((size_t)ncols_max, sizeof *keep);
+    full = calloc((size_t)ncols_max, sizeof *full);
+    if (all_names == NULL || keep == NULL || full == NULL) {
+        sim_set_error("pyctrl-sim: out of memory setting up model %s", m->name);
+        goto cleanup;
+    }
+    n_all = build_columns(m, s.columns, all_names, s.descriptions);
+    if (columns != NULL && columns[0] != '\0') {
+        r->cols = select_columns(m, columns, all_names, n_all, keep, r->names);
+        if (r->cols < 0) {
+            r->cols = 0;
+            goto cleanup;
+        }
+    } else {
+        for (i = 0; i < n_all; i++) {
+            keep[i] = i;
+            r->names[i] = all_names[i];
+        }
+        r->cols = n_all;
+    }
     r->cap = (int)n_samples + 1; /* every sample + the stop time */
     r->data = malloc((size_t)r->cap * (size_t)r->cols * sizeof(double));
     if (r->data == NULL) {
@@ -563,7 +653,7 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
      * solver exist, so that a bad path fails fast without starting Python;
      * the output itself is replaced only once the run has started. */
     if (output != NULL && output[0] != '\0') {
-        writer = sim_writer_open(output, r->cols, r->names, s.descriptions, m->n_params, s.param_names,
+        writer = sim_writer_open(output, n_all, all_names, s.descriptions, m->n_params, s.param_names,
                                  s.param_descriptions, s.p, start_time);
         if (writer == NULL) {
             goto cleanup;
@@ -671,9 +761,10 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
             goto cleanup;
         }
         row = r->data + (size_t)r->rows * (size_t)r->cols;
-        fill_row(&s, r, t_k, xd, row);
+        fill_row(&s, n_all, t_k, xd, full);
+        keep_row(keep, r->cols, full, row);
         r->rows++;
-        if (writer != NULL && sim_writer_row(writer, row) != 0) {
+        if (writer != NULL && sim_writer_row(writer, full) != 0) {
             goto cleanup;
         }
         progress->rows = r->rows;
@@ -704,9 +795,10 @@ int pyctrl_sim_run_state(const char *model, const char *controller, const char *
         }
         m->outputs(s.data, s.p, stop_time, xd, s.u, s.out);
         row = r->data + (size_t)r->rows * (size_t)r->cols;
-        fill_row(&s, r, stop_time, xd, row);
+        fill_row(&s, n_all, stop_time, xd, full);
+        keep_row(keep, r->cols, full, row);
         r->rows++;
-        if (writer != NULL && sim_writer_row(writer, row) != 0) {
+        if (writer != NULL && sim_writer_row(writer, full) != 0) {
             goto cleanup;
         }
         progress->rows = r->rows;
@@ -746,6 +838,9 @@ cleanup:
             sim_writer_abort(writer);
         }
     }
+    free(full);
+    free(keep);
+    free((void *)all_names);
     free(command_ranges);
     free(command_has_range);
     free(command_warned);

@@ -28,6 +28,10 @@ int pyctrl_sim_run(const char *model, const char *controller, const char *settin
                    const char *params, const char *output, pyctrl_sim_result **result);
 int pyctrl_sim_result_rows(const pyctrl_sim_result *r);
 int pyctrl_sim_result_cols(const pyctrl_sim_result *r);
+int pyctrl_sim_run_columns(const char *model, const char *controller, const char *settings,
+                           double start_time, double stop_time, double period, double rtol,
+                           const char *params, const char *output, const char *initial_state,
+                           const char *final_state, const char *columns, pyctrl_sim_result **result);
 const char *pyctrl_sim_result_name(const pyctrl_sim_result *r, int col);
 const double *pyctrl_sim_result_data(const pyctrl_sim_result *r);
 void pyctrl_sim_result_free(pyctrl_sim_result *r);
@@ -180,7 +184,7 @@ def _cstr(ffi, text, keep):
 
 
 def simulate(model, controller, settings=None, *, period, stop_time, start_time=0.0,
-             rtol=1e-6, params=None, output=None, hard_stop=False):
+             rtol=1e-6, params=None, output=None, hard_stop=False, columns=None):
     """Simulate ``model`` under ``controller`` and return the :class:`Result`.
 
     model      name of a model compiled into pyctrl-sim, e.g. "room" (see :func:`describe`)
@@ -198,6 +202,10 @@ def simulate(model, controller, settings=None, *, period, stop_time, start_time=
     hard_stop  for command-line use: a second Ctrl-C (0.2 s or more after the
                first) renames the output, with the rows so far, into place
                and ends the process at once with status 130
+    columns    names of the columns to keep in the Result ("time" is always
+               kept, first); None keeps all.  A long run's memory is rows x
+               columns x 8 bytes; the output file still gets every column.
+               A name the model's result lacks is a SimulationError (status 2)
 
     Raises pyctrl.errors.SimulationError with the harness' error text (for a
     failing Python controller: its exception and traceback); its ``partial``
@@ -217,9 +225,16 @@ def simulate(model, controller, settings=None, *, period, stop_time, start_time=
     output_text = None if output is None else os.fspath(output)
     keep = []  # the char[] buffers must outlive the call
     out = ffi.new("pyctrl_sim_result **")
+    if columns is not None:
+        columns = [str(c) for c in columns]
+        bad = [c for c in columns if not c or "," in c]
+        if bad:
+            raise ValueError(f"pyctrl.simulate: column name {bad[0]!r} is empty or contains ','")
+    columns_text = None if columns is None else ",".join(columns)
     args = (_cstr(ffi, str(model), keep), _cstr(ffi, str(controller), keep), _cstr(ffi, settings_text, keep),
             float(start_time), float(stop_time), float(period), float(rtol),
-            _cstr(ffi, params_text, keep), _cstr(ffi, output_text, keep), out)
+            _cstr(ffi, params_text, keep), _cstr(ffi, output_text, keep), ffi.NULL, ffi.NULL,
+            _cstr(ffi, columns_text, keep), out)
     rc, message, interrupt = _run_interruptibly(ffi, lib, args, hard_stop)
     handle = out[0]
     result = None
@@ -244,7 +259,7 @@ def simulate(model, controller, settings=None, *, period, stop_time, start_time=
 
 
 def _run_interruptibly(ffi, lib, args, hard_stop):
-    """pyctrl_sim_run(*args); returns (rc, message, KeyboardInterrupt or None).
+    """pyctrl_sim_run_columns(*args); returns (rc, message, KeyboardInterrupt or None).
 
     In the main thread the C handlers of pyctrl_sim_catch_signals() go in
     front of Python's (and call them): the first signal asks the run to stop
@@ -256,7 +271,7 @@ def _run_interruptibly(ffi, lib, args, hard_stop):
     """
     interrupt = None
     if threading.current_thread() is not threading.main_thread():
-        rc = lib.pyctrl_sim_run(*args)
+        rc = lib.pyctrl_sim_run_columns(*args)
         return rc, _text(ffi, lib.pyctrl_sim_last_error()) if rc != 0 else "", None
     rc = None
     message = ""
@@ -264,7 +279,7 @@ def _run_interruptibly(ffi, lib, args, hard_stop):
     lib.pyctrl_sim_catch_signals(_SIGNALS_CHAIN | (_SIGNALS_HARD_STOP if hard_stop else 0))
     try:
         try:
-            rc = lib.pyctrl_sim_run(*args)
+            rc = lib.pyctrl_sim_run_columns(*args)
             message = _text(ffi, lib.pyctrl_sim_last_error()) if rc != 0 else ""
         except KeyboardInterrupt as e:
             interrupt = e

@@ -516,7 +516,14 @@ static int nbh_update(void *data, const double *p, double t, const double *x, co
     if (j >= d->sc.n_rows) {
         j = d->sc.n_rows - 1; /* t = stop: nothing is integrated past it */
     }
-    row = d->sc.rows + (size_t)j * NBH_NCOLS;
+    {
+        char why[256];
+        row = nbh_scenario_row(&d->sc, j, why, (int)sizeof why);
+        if (row == NULL) {
+            fprintf(stderr, "neighborhood: at t = %.17g s: %s\n", t, why);
+            return -1;
+        }
+    }
 
     next = d->held;
     next.t_out = row[C_T_OUT];

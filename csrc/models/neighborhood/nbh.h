@@ -9,6 +9,8 @@
 #define PYCTRL_NBH_H
 
 #include "feeder.h"
+#include <stdint.h>
+#include <stdio.h>
 
 #define NBH_N 33            /* dwellings, at feeder nodes 2..34 */
 #define NBH_LAYERS 10       /* DHW tank layers, 1 = top */
@@ -86,14 +88,25 @@ enum {
 enum { C_TIME, C_T_OUT, C_I_SOL, C_PV, C_LOAD = C_PV + NBH_N, C_DHW = C_LOAD + NBH_N,
        C_T_SET = C_DHW + NBH_N, C_Q_INT = C_T_SET + NBH_N, NBH_NCOLS = C_Q_INT + NBH_N };
 
+/* Rows of profiles.bin held in memory at once: one day of 60 s steps. */
+#define NBH_BLOCK_ROWS 1440
+
 typedef struct nbh_scenario {
     double start, stop, step;
     long n_rows;
-    double *rows; /* n_rows x NBH_NCOLS, row-major */
+    double *rows;        /* rows [first, first + count) of the profiles, row-major */
+    long first, count, cap;
+    FILE *bin;           /* profiles.bin, read a block at a time; NULL: profiles.csv, all in memory */
+    uint64_t data_offset;
+    char path[4096];     /* the profiles file, for messages */
 } nbh_scenario;
 
-/* Read DIR/scenario.json and DIR/profiles.csv; 0 or -1 with err set. */
+/* Open DIR/scenario.json and DIR/profiles.bin (else DIR/profiles.csv),
+ * checking every row; 0 or -1 with err set. */
 int nbh_scenario_read(const char *dir, nbh_scenario *sc, char *err, int err_cap);
+/* Profile row j (0 = start), reading its block if it is not in memory;
+ * NULL with err set if it cannot be read. */
+const double *nbh_scenario_row(nbh_scenario *sc, long j, char *err, int err_cap);
 void nbh_scenario_free(nbh_scenario *sc);
 /* The expected name of profiles.csv column c into buf. */
 void nbh_column_name(int c, char *buf, int cap);

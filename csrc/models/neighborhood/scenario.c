@@ -1,19 +1,31 @@
 /*
  * scenario.c - reads the neighbourhood scenario directory written by
- * `pyctrl neighborhood scenario` (contract: scenario.json + profiles.csv,
- * see python/pyctrl/neighborhood): the period from scenario.json and every
- * profile row, checked against the contract (column names and order, one
- * row per 60 s step from start to stop, finite numbers).
+ * `pyctrl neighborhood scenario` (contract: scenario.json + profiles.bin or
+ * profiles.csv, see python/pyctrl/neighborhood/scenario.py): the period
+ * from scenario.json and every profile row, checked against the contract
+ * (column names and order, one row per 60 s step from start to stop,
+ * finite numbers, no negative power, flow or gain).
+ *
+ * profiles.bin is read first when it exists: the magic "PCPROF01", the
+ * offset of the data (uint64, little-endian), the CSV's header line, then
+ * the rows as little-endian doubles, row-major.  The whole file is checked
+ * once, block by block, when the scenario is opened, and afterwards only
+ * the block of NBH_BLOCK_ROWS rows around the current one is in memory, so
+ * a year costs what a day costs (the CSV of a year is 1 GB of text and
+ * 0.7 GB of doubles).  profiles.csv (the Modelica tables' input) is read
+ * whole, as before.
  *
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include "nbh.h"
 
 #include <errno.h>
+#include <stdint.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #define HOW_TO_MAKE "make one with `pyctrl neighborhood scenario --period winter --seed 1 --output DIR`"
 
@@ -200,12 +212,43 @@ static int check_header(const char *path, const char **cursor, char *err, int er
     return 0;
 }
 
+/* The checks every row passes, whichever file it came from: row r (from
+ * 0), shown to the user as "<where> <shown>" (the CSV's line, the binary
+ * file's row). */
+static int check_row(const char *path, const char *where, long shown, long r, const double *row,
+                     const nbh_scenario *sc, char *err, int err_cap)
+{
+    const double t_expected = sc->start + (double)r * sc->step;
+    int c;
+    for (c = 0; c < NBH_NCOLS; c++) {
+        char name[32];
+        nbh_column_name(c, name, (int)sizeof name);
+        if (!isfinite(row[c])) {
+            snprintf(err, (size_t)err_cap, "%s: %s %ld, column %s is not a finite number (%g)", path, where,
+                     shown, name, row[c]);
+            return -1;
+        }
+        /* powers, flows and gains are magnitudes; a negative one is a
+         * generator bug that would otherwise run silently */
+        if (c >= C_PV && (c < C_T_SET || c >= C_Q_INT) && row[c] < 0.0) {
+            snprintf(err, (size_t)err_cap, "%s: %s %ld, column %s is negative (%g)", path, where, shown, name,
+                     row[c]);
+            return -1;
+        }
+    }
+    if (fabs(row[C_TIME] - t_expected) > 1e-6 * (1.0 + fabs(t_expected))) {
+        snprintf(err, (size_t)err_cap, "%s: %s %ld has time %.17g, expected %.17g (start + %ld * %g s)", path,
+                 where, shown, row[C_TIME], t_expected, r, sc->step);
+        return -1;
+    }
+    return 0;
+}
+
 static int read_rows(const char *path, const char *s, nbh_scenario *sc, char *err, int err_cap)
 {
     long r;
     for (r = 0; r < sc->n_rows; r++) {
         double *row = sc->rows + (size_t)r * NBH_NCOLS;
-        double t_expected = sc->start + (double)r * sc->step;
         int c;
         if (*s == '\0') {
             snprintf(err, (size_t)err_cap, "%s: %ld data rows, expected %ld (from start %.17g to stop %.17g in %g s steps)",
@@ -240,23 +283,8 @@ static int read_rows(const char *path, const char *s, nbh_scenario *sc, char *er
         if (*s == '\n') {
             s++;
         }
-        if (fabs(row[C_TIME] - t_expected) > 1e-6 * (1.0 + fabs(t_expected))) {
-            snprintf(err, (size_t)err_cap, "%s: line %ld has time %.17g, expected %.17g (start + %ld * %g s)", path,
-                     r + 2, row[C_TIME], t_expected, r, sc->step);
+        if (check_row(path, "line", r + 2, r, row, sc, err, err_cap) != 0) {
             return -1;
-        }
-        for (c = C_PV; c < NBH_NCOLS; c++) {
-            /* powers, flows and gains are magnitudes; a negative one is a
-             * generator bug that would otherwise run silently */
-            if (c < C_T_SET || c >= C_Q_INT) {
-                if (row[c] < 0.0) {
-                    char name[32];
-                    nbh_column_name(c, name, (int)sizeof name);
-                    snprintf(err, (size_t)err_cap, "%s: line %ld, column %s is negative (%g)", path, r + 2, name,
-                             row[c]);
-                    return -1;
-                }
-            }
         }
     }
     while (*s == '\n' || *s == '\r' || *s == ' ') {
@@ -268,6 +296,146 @@ static int read_rows(const char *path, const char *s, nbh_scenario *sc, char *er
         return -1;
     }
     return 0;
+}
+
+/* ---- profiles.bin ---- */
+
+#define BIN_MAGIC "PCPROF01"
+#define BIN_PREFIX 16 /* the magic and the data offset */
+
+static uint64_t le64(const unsigned char *b)
+{
+    uint64_t v = 0;
+    int i;
+    for (i = 7; i >= 0; i--) {
+        v = (v << 8) | b[i];
+    }
+    return v;
+}
+
+/* The doubles of the file are little-endian; on a big-endian host swap them. */
+static void from_le(double *v, size_t n)
+{
+    const unsigned int one = 1;
+    size_t i;
+    if (*(const unsigned char *)&one == 1) {
+        return;
+    }
+    for (i = 0; i < n; i++) {
+        unsigned char *b = (unsigned char *)&v[i], t;
+        int j;
+        for (j = 0; j < 4; j++) {
+            t = b[j];
+            b[j] = b[7 - j];
+            b[7 - j] = t;
+        }
+    }
+}
+
+/* Rows [first, first + count) of the open binary file into sc->rows. */
+static int bin_read_block(nbh_scenario *sc, long first, long count, char *err, int err_cap)
+{
+    const size_t n = (size_t)count * NBH_NCOLS;
+    if (fseek(sc->bin, (long)(sc->data_offset + (uint64_t)first * NBH_NCOLS * sizeof(double)), SEEK_SET) != 0 ||
+        fread(sc->rows, sizeof(double), n, sc->bin) != n) {
+        snprintf(err, (size_t)err_cap, "%s: cannot read rows %ld..%ld: %s", sc->path, first + 1, first + count,
+                 ferror(sc->bin) ? strerror(errno) : "the file is shorter than its header says");
+        return -1;
+    }
+    from_le(sc->rows, n);
+    sc->first = first;
+    sc->count = count;
+    return 0;
+}
+
+static int bin_open(const char *path, nbh_scenario *sc, char *err, int err_cap)
+{
+    unsigned char prefix[BIN_PREFIX];
+    char *header = NULL;
+    const char *cursor;
+    long size, r;
+    uint64_t offset;
+    int rc = -1;
+
+    snprintf(sc->path, sizeof sc->path, "%s", path);
+    sc->bin = fopen(path, "rb");
+    if (sc->bin == NULL) {
+        snprintf(err, (size_t)err_cap, "cannot open %s: %s (%s)", path, strerror(errno), HOW_TO_MAKE);
+        return -1;
+    }
+    if (fseek(sc->bin, 0, SEEK_END) != 0 || (size = ftell(sc->bin)) < 0 || fseek(sc->bin, 0, SEEK_SET) != 0) {
+        snprintf(err, (size_t)err_cap, "cannot read %s: %s", path, strerror(errno));
+        goto cleanup;
+    }
+    if (fread(prefix, 1, BIN_PREFIX, sc->bin) != BIN_PREFIX || memcmp(prefix, BIN_MAGIC, 8) != 0) {
+        snprintf(err, (size_t)err_cap, "%s: not a profiles file (it does not start with %s)", path, BIN_MAGIC);
+        goto cleanup;
+    }
+    offset = le64(prefix + 8);
+    if (offset <= BIN_PREFIX || offset > (uint64_t)size || offset % sizeof(double) != 0 || offset > (1u << 20)) {
+        snprintf(err, (size_t)err_cap, "%s: its data offset %llu is not valid for a file of %ld bytes", path,
+                 (unsigned long long)offset, size);
+        goto cleanup;
+    }
+    header = malloc((size_t)(offset - BIN_PREFIX) + 1);
+    if (header == NULL || fread(header, 1, (size_t)(offset - BIN_PREFIX), sc->bin) != (size_t)(offset - BIN_PREFIX)) {
+        snprintf(err, (size_t)err_cap, "%s: cannot read its header", path);
+        goto cleanup;
+    }
+    header[offset - BIN_PREFIX] = '\0';
+    cursor = header;
+    if (check_header(path, &cursor, err, err_cap) != 0) {
+        goto cleanup;
+    }
+    if ((uint64_t)size - offset != (uint64_t)sc->n_rows * NBH_NCOLS * sizeof(double)) {
+        snprintf(err, (size_t)err_cap,
+                 "%s: %llu bytes of rows, expected %ld rows of %d doubles (from start %.17g to stop %.17g in %g s "
+                 "steps)",
+                 path, (unsigned long long)((uint64_t)size - offset), sc->n_rows, NBH_NCOLS, sc->start, sc->stop,
+                 sc->step);
+        goto cleanup;
+    }
+    sc->data_offset = offset;
+    sc->cap = sc->n_rows < NBH_BLOCK_ROWS ? sc->n_rows : NBH_BLOCK_ROWS;
+    sc->rows = malloc((size_t)sc->cap * NBH_NCOLS * sizeof(double));
+    if (sc->rows == NULL) {
+        snprintf(err, (size_t)err_cap, "out of memory for %ld profile rows of %s", sc->cap, path);
+        goto cleanup;
+    }
+    /* Every row is checked now, so that a bad row fails the run before it
+     * starts rather than months into it. */
+    for (r = 0; r < sc->n_rows; r += sc->cap) {
+        long n = sc->n_rows - r < sc->cap ? sc->n_rows - r : sc->cap, i;
+        if (bin_read_block(sc, r, n, err, err_cap) != 0) {
+            goto cleanup;
+        }
+        for (i = 0; i < n; i++) {
+            if (check_row(path, "row", r + i + 1, r + i, sc->rows + (size_t)i * NBH_NCOLS, sc, err, err_cap) != 0) {
+                goto cleanup;
+            }
+        }
+    }
+    rc = bin_read_block(sc, 0, sc->cap, err, err_cap);
+
+cleanup:
+    free(header);
+    return rc;
+}
+
+const double *nbh_scenario_row(nbh_scenario *sc, long j, char *err, int err_cap)
+{
+    if (j < 0 || j >= sc->n_rows) {
+        snprintf(err, (size_t)err_cap, "profile row %ld is outside the scenario's %ld rows", j + 1, sc->n_rows);
+        return NULL;
+    }
+    if (j < sc->first || j >= sc->first + sc->count) {
+        /* Runs move forward: the block starts at the row asked for. */
+        long first = j, count = sc->n_rows - j < sc->cap ? sc->n_rows - j : sc->cap;
+        if (sc->bin == NULL || bin_read_block(sc, first, count, err, err_cap) != 0) {
+            return NULL;
+        }
+    }
+    return sc->rows + (size_t)(j - sc->first) * NBH_NCOLS;
 }
 
 int nbh_scenario_read(const char *dir, nbh_scenario *sc, char *err, int err_cap)
@@ -324,7 +492,13 @@ int nbh_scenario_read(const char *dir, nbh_scenario *sc, char *err, int err_cap)
     }
     sc->n_rows = (long)steps;
 
+    snprintf(path, sizeof path, "%s/profiles.bin", dir);
+    if (access(path, F_OK) == 0) {
+        rc = bin_open(path, sc, err, err_cap);
+        goto cleanup;
+    }
     snprintf(path, sizeof path, "%s/profiles.csv", dir);
+    snprintf(sc->path, sizeof sc->path, "%s", path);
     csv = read_text(path, err, err_cap);
     if (csv == NULL) {
         goto cleanup;
@@ -334,6 +508,8 @@ int nbh_scenario_read(const char *dir, nbh_scenario *sc, char *err, int err_cap)
         snprintf(err, (size_t)err_cap, "out of memory for %ld profile rows of %s", sc->n_rows, path);
         goto cleanup;
     }
+    sc->first = 0;
+    sc->count = sc->cap = sc->n_rows;
     cursor = csv;
     if (check_header(path, &cursor, err, err_cap) != 0 || read_rows(path, cursor, sc, err, err_cap) != 0) {
         goto cleanup;
@@ -354,7 +530,11 @@ void nbh_scenario_free(nbh_scenario *sc)
     if (sc == NULL) {
         return;
     }
+    if (sc->bin != NULL) {
+        fclose(sc->bin);
+        sc->bin = NULL;
+    }
     free(sc->rows);
     sc->rows = NULL;
-    sc->n_rows = 0;
+    sc->n_rows = sc->first = sc->count = sc->cap = 0;
 }

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Perfect predictions for the MPC, read from a neighbourhood scenario directory.
 
-The scenario directory (DIR/scenario.json and DIR/profiles.csv, one row per
+The scenario directory (DIR/scenario.json and DIR/profiles.bin or profiles.csv, one row per
 60 s, values held over [time, time + 60)) is written once by ``pyctrl
 neighborhood scenario``; the plant reads the same files, so the MPC's
 predictions are exact.  The MPC needs, per 15-minute step i of its horizon,
@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import _profiles
 from ..errors import SettingsError
 
 STEP = 60.0
@@ -46,11 +47,12 @@ class Predictions:
 
     def __init__(self, scenario, period=900.0, horizon=96):
         d = Path(scenario)
-        meta_path, csv_path = d / "scenario.json", d / "profiles.csv"
-        for p in (meta_path, csv_path):
-            if not p.is_file():
-                raise SettingsError(f"scenario directory {str(d)!r} has no {p.name} "
-                                    "(write one with 'pyctrl neighborhood scenario')")
+        meta_path = d / "scenario.json"
+        if not meta_path.is_file() or not any((d / f).is_file() for f in (_profiles.BIN, _profiles.CSV)):
+            missing = "scenario.json" if not meta_path.is_file() else f"{_profiles.BIN} or {_profiles.CSV}"
+            raise SettingsError(f"scenario directory {str(d)!r} has no {missing} "
+                                "(write one with 'pyctrl neighborhood scenario')")
+        csv_path = d / (_profiles.BIN if (d / _profiles.BIN).is_file() else _profiles.CSV)
         try:
             meta = json.loads(meta_path.read_text())
         except ValueError as e:
@@ -65,8 +67,10 @@ class Predictions:
             raise SettingsError(f"MPC period {period} s is not a multiple of the scenario step {step} s")
         self.per = int(round(per))
         self.step = step
-        with csv_path.open() as f:
-            header = f.readline().strip().split(",")
+        try:
+            header = _profiles.names(d)
+        except ValueError as e:
+            raise SettingsError(str(e)) from None
         col = {name: i for i, name in enumerate(header)}
         n = self.n_dwellings
         want = ["time", "T_out"] + [f"P_load[{k}]" for k in range(1, n + 1)] + \
@@ -78,8 +82,7 @@ class Predictions:
         self.has_draws = all(w in col for w in draw_cols)
         if self.has_draws:
             want += draw_cols
-        data = np.loadtxt(csv_path, delimiter=",", skiprows=1, ndmin=2,
-                          usecols=[col[w] for w in want])
+        data = _profiles.read(d, columns=want)[1]
         self.time = data[:, 0]
         if len(self.time) == 0 or self.time[0] != self.start:
             raise SettingsError(f"{csv_path}: first row must be at start={self.start} s")

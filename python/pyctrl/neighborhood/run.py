@@ -53,6 +53,7 @@ from .. import _atomic
 from ..errors import SettingsError
 from . import metrics as _metrics
 from .periods import CALENDAR_YEAR, DAY_S, YEAR_DAYS, parse_period
+from .. import _profiles
 from .scenario import FORMAT, read_scenario, write_scenario
 from .sweep import METRIC_KEYS
 
@@ -269,8 +270,8 @@ def _slug(period, seed, weather):
 
 def _read_meta(folder):
     meta, why = _read_json_object(folder / "scenario.json")
-    if meta is not None and not (folder / "profiles.csv").is_file():
-        return None, "profiles.csv is missing"
+    if meta is not None and not any((folder / f).is_file() for f in (_profiles.BIN, _profiles.CSV)):
+        return None, f"it has neither {_profiles.BIN} nor {_profiles.CSV}"
     return meta, why
 
 

@@ -9,14 +9,22 @@ DIR/scenario.json
     ...} plus the sizing figures (``pv_sizing``: the method, factor and cache key;
     ``annual_hp_kwh``, ``annual_use_kwh``, ``pv_yield_kwh_per_kwp``, ``pv_use_ratio`` per
     dwelling; ``annual_dhw_l45``) and the column list.
-DIR/profiles.csv
-    header ``time,T_out,I_sol_s,P_pv_avail[1..N],P_load[1..N],dhw[1..N],T_set[1..N],Q_int[1..N]``,
-    one row per 60 s from start to stop - 60, values held over [time, time + 60), written
-    with 17 significant digits so C's strtod and Python's float read the same doubles.
+DIR/profiles.bin and DIR/profiles.csv
+    the table with columns
+    ``time,T_out,I_sol_s,P_pv_avail[1..N],P_load[1..N],dhw[1..N],T_set[1..N],Q_int[1..N]``,
+    one row per 60 s from start to stop - 60, values held over [time, time + 60):
+    profiles.bin as doubles (what the C plant reads, a block at a time), profiles.csv as
+    text with 17 significant digits (what the Modelica model's tables read; C's strtod and
+    Python's float read the same doubles).  The CSV is written for periods of up to
+    :data:`CSV_MAX_DAYS` days unless asked otherwise (a year of it is 1 GB);
+    :func:`ensure_csv` writes it later from the binary file.  See :mod:`pyctrl._profiles`.
 
 The occupants are simulated for the whole year (so the yearly use that sizes each PV system
 and the written window come from one realisation); weather is hourly (EPW convention, see
-``_weather``) and is interpolated to the middle of each minute.
+``_weather``) and is interpolated to the middle of each minute.  A period longer than
+:data:`CHUNK_DAYS` is rendered in chunks of that many days from its start (the same chunks
+in memory and on disk, so both give the same doubles), which keeps the memory of a year's
+scenario at that of a month.
 
 Sizing (the paper's rule, "sized to cover, on a yearly basis, the total electricity
 consumption"): kWp = factor x yearly use / yearly yield per kWp, both simulated.  The yearly
@@ -28,12 +36,12 @@ the rule, for the sensitivity of curtailment to oversizing.
 """
 import json
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from .. import _atomic, _profiles
 from ..errors import SettingsError
 from . import pv
 from ._weather import HOURS, load_weather
@@ -48,6 +56,10 @@ GLOBAL_COLUMNS = ("time", "T_out", "I_sol_s")
 
 #: The paper's rule: PV covers the yearly use once.
 DEFAULT_PV_FACTOR = 1.0
+#: Longer periods are rendered (and written) in chunks of this many days.
+CHUNK_DAYS = 31
+#: profiles.csv is written by default for periods up to this long.
+CSV_MAX_DAYS = 31
 
 
 def column_names(n=N_DWELLINGS):
@@ -97,7 +109,22 @@ class Context:
                                        * STEP_S / 3.6e6)
 
     def data(self, start, stop, kwp):
-        """The profiles.csv table of [start, stop) s for PV sizes ``kwp`` (n,): (rows, columns)."""
+        """The profiles table of [start, stop) s for PV sizes ``kwp`` (n,): (rows, columns)."""
+        return np.concatenate(list(self.chunks(start, stop, kwp)), axis=0)
+
+    def chunks(self, start, stop, kwp):
+        """The table of [start, stop) as consecutive row blocks of at most :data:`CHUNK_DAYS`
+        days from ``start`` (one block for a shorter period)."""
+        span = CHUNK_DAYS * 86400.0
+        if stop - start <= span:
+            yield self._render(start, stop, kwp)
+            return
+        t = float(start)
+        while t < stop:
+            yield self._render(t, min(t + span, stop), kwp)
+            t += span
+
+    def _render(self, start, stop, kwp):
         w = self.weather
         t = np.arange(start, stop, STEP_S, dtype=float)
         mid = t + STEP_S / 2.0
@@ -157,15 +184,8 @@ def _check_factor(pv_factor):
     return f
 
 
-def generate(period="winter", seed=0, weather=None, n_dwellings=N_DWELLINGS, pv_factor=DEFAULT_PV_FACTOR,
-             cache_dir=None, context=None):
-    """Build the scenario of ``period`` ("winter", "summer" or "START:END") in memory.
-
-    weather: None or "synthetic" for the synthetic year, else an EPW or .mos file.
-    pv_factor: kWp = pv_factor x yearly use / yearly yield per kWp (1.0: the paper's rule).
-    cache_dir: where the plant's yearly use is cached (default :func:`.sizing.default_cache_dir`).
-    context: a :class:`Context` of this (seed, weather, n_dwellings) to reuse (it is built otherwise).
-    """
+def _sized(period, seed, weather, n_dwellings, pv_factor, cache_dir, context):
+    """(context, period, kwp, meta) of a scenario: everything but its profiles."""
     from . import sizing
 
     per = parse_period(period)
@@ -173,7 +193,6 @@ def generate(period="winter", seed=0, weather=None, n_dwellings=N_DWELLINGS, pv_
     ctx = Context(seed, weather, n_dwellings) if context is None else context
     use = sizing.yearly_use(ctx, cache_dir=cache_dir)
     kwp = pv.size_kwp(factor * use.use_kwh, use.yield_kwh_per_kwp)
-    data = ctx.data(per.start, per.stop, kwp)
     meta = ctx.meta(per.name, per.start, per.stop)
     produced = kwp * use.yield_kwh_per_kwp
     meta.update({
@@ -190,55 +209,89 @@ def generate(period="winter", seed=0, weather=None, n_dwellings=N_DWELLINGS, pv_
         "pv_use_ratio_total": float(produced.sum() / use.use_kwh.sum()),
     })
     # The household figures are the ones the sizing used (the same occupants' year).
-    return Scenario(meta, column_names(n_dwellings), data)
+    return ctx, per, kwp, meta
 
 
-def _replace(path, write):
-    """Write through a temporary file in the same folder, then rename: a reader never sees half a file."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+def generate(period="winter", seed=0, weather=None, n_dwellings=N_DWELLINGS, pv_factor=DEFAULT_PV_FACTOR,
+             cache_dir=None, context=None):
+    """Build the scenario of ``period`` ("winter", "summer" or "START:END") in memory.
+
+    weather: None or "synthetic" for the synthetic year, else an EPW or .mos file.
+    pv_factor: kWp = pv_factor x yearly use / yearly yield per kWp (1.0: the paper's rule).
+    cache_dir: where the plant's yearly use is cached (default :func:`.sizing.default_cache_dir`).
+    context: a :class:`Context` of this (seed, weather, n_dwellings) to reuse (it is built otherwise).
+    A long period's table is large (a year: 0.7 GB); :func:`write_scenario` writes one without
+    holding it.
+    """
+    ctx, per, kwp, meta = _sized(period, seed, weather, n_dwellings, pv_factor, cache_dir, context)
+    return Scenario(meta, column_names(n_dwellings), ctx.data(per.start, per.stop, kwp))
+
+
+def _csv_wanted(meta, csv):
+    return (meta["stop"] - meta["start"]) <= CSV_MAX_DAYS * 86400.0 if csv is None else bool(csv)
+
+
+def _write_meta(out, meta):
+    _atomic.write_json(out / "scenario.json", meta, indent=1)
+
+
+def _drop(out, name):
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            write(fh)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+        os.unlink(out / name)
+    except FileNotFoundError:
+        pass
 
 
-def write(scenario, out_dir):
-    """Write ``scenario`` into out_dir (created if needed); returns the folder as a Path."""
+def write(scenario, out_dir, csv=None):
+    """Write ``scenario`` into out_dir (created if needed); returns the folder as a Path.
+    csv: also write profiles.csv (None: for periods up to :data:`CSV_MAX_DAYS` days)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-
-    def profiles(fh):
-        fh.write(",".join(scenario.names) + "\n")
-        np.savetxt(fh, scenario.data, fmt="%.17g", delimiter=",")
-
-    _replace(out / "profiles.csv", profiles)
-    _replace(out / "scenario.json", lambda fh: fh.write(json.dumps(scenario.meta, indent=1) + "\n"))
+    want_csv = _csv_wanted(scenario.meta, csv)
+    with _profiles.ProfilesWriter(out, scenario.names, csv=want_csv) as w:
+        w.append(scenario.data)
+    if not want_csv:
+        _drop(out, _profiles.CSV)  # a CSV of an earlier scenario must not sit beside this one
+    _write_meta(out, scenario.meta)
     return out
 
 
 def write_scenario(out_dir, period="winter", seed=0, weather=None, n_dwellings=N_DWELLINGS,
-                   pv_factor=DEFAULT_PV_FACTOR, cache_dir=None):
-    """Generate the scenario (see :func:`generate`) and write it into out_dir; returns the :class:`Scenario`."""
-    scenario = generate(period, seed, weather, n_dwellings, pv_factor, cache_dir)
-    write(scenario, out_dir)
-    return scenario
+                   pv_factor=DEFAULT_PV_FACTOR, cache_dir=None, csv=None, context=None):
+    """Generate the scenario (see :func:`generate`) into out_dir, a chunk at a time, so that a
+    year needs the memory of a month; returns the :class:`Scenario` as written (its ``data``
+    a read-only memory map of profiles.bin)."""
+    ctx, per, kwp, meta = _sized(period, seed, weather, n_dwellings, pv_factor, cache_dir, context)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    want_csv = _csv_wanted(meta, csv)
+    # scenario.json last: a folder with it is complete (a reader checks the rows against it).
+    _drop(out, "scenario.json")
+    with _profiles.ProfilesWriter(out, column_names(n_dwellings), csv=want_csv) as w:
+        for block in ctx.chunks(per.start, per.stop, kwp):
+            w.append(block)
+    if not want_csv:
+        _drop(out, _profiles.CSV)
+    _write_meta(out, meta)
+    return read_scenario(out)
+
+
+def ensure_csv(directory):
+    """Write the folder's profiles.csv from its profiles.bin if it has none (the Modelica
+    model's tables read text); returns its path."""
+    return _profiles.ensure_csv(directory)
 
 
 def read_scenario(directory):
-    """Read a scenario folder back: a :class:`Scenario` (meta from scenario.json, profiles.csv)."""
+    """Read a scenario folder back: a :class:`Scenario` (meta from scenario.json, the profiles
+    from profiles.bin as a read-only memory map, else from profiles.csv)."""
     d = Path(directory)
     try:
         meta = json.loads((d / "scenario.json").read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise FileNotFoundError(f"{d} is not a scenario folder: no scenario.json "
                                 "(make one with `pyctrl neighborhood scenario`)") from None
-    with open(d / "profiles.csv", encoding="utf-8") as fh:
-        names = fh.readline().strip().split(",")
-        data = np.loadtxt(fh, delimiter=",", ndmin=2)
     if meta.get("format") != FORMAT:
         raise ValueError(f"{d / 'scenario.json'}: format {meta.get('format')!r}, this pyctrl reads {FORMAT}")
+    names, data = _profiles.read(d, mmap=True)
     return Scenario(meta, names, data)
