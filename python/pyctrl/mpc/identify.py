@@ -21,7 +21,6 @@ paper) a third parameter e is fitted.
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from ..errors import PyctrlError
 from .model import AggregatedModel
@@ -122,6 +121,10 @@ def identify(theta, theta_out, u, kind="simulation", x0=None, d=None):
 
     def one_step(q):
         return X @ q - dtheta
+
+    # Imported here: scipy.optimize costs a process about 0.3 s of CPU, which every MPC run
+    # would pay through pyctrl.mpc without ever fitting.
+    from scipy.optimize import least_squares
 
     fit = least_squares(one_step, np.zeros(len(scale)), method="lm")
     if kind == "simulation":

@@ -54,12 +54,24 @@ from dataclasses import dataclass
 import numpy as np
 import osqp
 import scipy.sparse as sp
-from scipy.signal import lfilter
 
 from ..errors import SettingsError
 from .model import AggregatedModel
 
 _SOLVED = osqp.SolverStatus.OSQP_SOLVED
+
+
+def _first_order(x, g, y0):
+    """y[i] = g y[i-1] + x[i] with y[-1] = y0: what scipy.signal.lfilter([1], [1, -g], x,
+    zi=[g y0]) computes, to the last bit (one product and one sum per step, in that order).
+    Written out because importing scipy.signal costs each MPC run's process about 0.5 s of
+    CPU, more than all of its uses in a run."""
+    y = np.empty(len(x))
+    prev = float(y0)
+    for i, xi in enumerate(x.tolist()):
+        prev = g * prev + xi
+        y[i] = prev
+    return y
 
 #: OSQP settings used unless overridden; polishing makes the active set exact,
 #: which keeps u_0 on its bounds when the bounds bind.  eps 1e-4 is 0.1 W on u
@@ -213,8 +225,7 @@ class CentralQP:
         x = -m.a * np.asarray(theta_out, float) + m.c * np.r_[u0, np.full(self.N - 1, ui)]
         if d is not None and m.e != 0.0:
             x = x + m.e * np.asarray(d, float)
-        y, _ = lfilter([1.0], [1.0, -(1.0 + m.a)], x, zi=[(1.0 + m.a) * theta0])
-        return y
+        return _first_order(x, 1.0 + m.a, theta0)
 
     def _relax(self, theta0, theta_out, d, P_m, P_M, umax):
         N, s, tc = self.N, self._s, self._theta_c
