@@ -885,9 +885,23 @@ def _ordered(rows, cases, periods):
     return rows
 
 
+def _expected_cost(spec):
+    """A rank of a run's expected length, only its order used: the MPC's plans make its runs the
+    longest, MPC24's (N = 96) longer than MPC12's (CPU per run measured with
+    bench/sweep_run_split.py, relative to the reference: rules 1.1-1.2, MPC12 about 1.45,
+    MPC24 about 1.55); every other run ranks 1."""
+    case = spec.get("case") or {}
+    if str(case.get("target", "")).endswith("market_mpc"):
+        n = (case.get("settings") or {}).get("N", 96)
+        return 1.0 + (n / 96.0 if isinstance(n, (int, float)) and not isinstance(n, bool) else 1.0)
+    return 1.0
+
+
 def _dispatch_local(specs, workers, timeout, bar, stop):
     workers = min(workers or os.cpu_count() or 1, len(specs))
-    pending, running, rows = list(specs), [], []
+    # Longest first (stable, so the sweep's order stays within a kind of run): the pool's last
+    # runs are then short ones, and the core left idle at the end waits least.
+    pending, running, rows = sorted(specs, key=_expected_cost, reverse=True), [], []
     stop.workers = running
     try:
         while (pending or running) and stop.signum is None:
