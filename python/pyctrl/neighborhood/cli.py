@@ -226,6 +226,12 @@ def _sweep_configure(p):
     p.add_argument("--run-timeout", type=_timeout, default=DEFAULT_RUN_TIMEOUT_S, metavar="S",
                    help=f"kill a run still going after S seconds and mark it failed; 0 for no limit "
                         f"(default {DEFAULT_RUN_TIMEOUT_S:g})")
+    p.add_argument("--plant", choices=("c", "modelica"), default="c",
+                   help="c: pyctrl-sim's C plant (default); modelica: PyCtrl.Examples.Neighbourhood.CaseStudy "
+                        "in OpenModelica (Python controllers only, every 60 s; compiled once into the cache); "
+                        "its runs have keys of their own")
+    p.add_argument("--warmup-days", type=int, default=None, metavar="DAYS",
+                   help="whole days simulated under each strategy before its period (default 4)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--output", "-o", required=True, metavar="DIR",
                    help="folder of the runs, summary.csv, summary.md and the loss-benefit plots")
@@ -280,6 +286,16 @@ def _sweep(args, sweep, parse_period, t0):
         _check_weather(args.weather)
         for c in cases:
             sweep.check_case(c)
+        sweep.check_plant(args.plant, cases)
+        if args.warmup_days is not None:
+            from .run import check_warmup
+
+            for p in periods:
+                check_warmup(args.warmup_days, p)
+        if args.plant == "modelica":
+            from .modelica_plant import find_omc
+
+            find_omc()  # no omc: said now, not by every run
         sweep.check_output_dir(args.output)
     except PyctrlError as e:
         return _fail("sweep", e, EXIT_BAD_INPUT)
@@ -299,7 +315,7 @@ def _sweep_and_summarise(args, sweep, cases, periods, t0):
     try:
         rows = sweep.execute(cases, periods, args.output, seeds=args.seed_list, dask=args.dask,
                              workers=args.workers, progress=not args.no_progress, weather=args.weather,
-                             run_timeout=args.run_timeout)
+                             run_timeout=args.run_timeout, plant=args.plant, warmup_days=args.warmup_days)
     except sweep.SweepInterrupted as e:
         try:
             sweep.write_summary(e.rows, args.output)

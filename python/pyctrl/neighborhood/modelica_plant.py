@@ -299,33 +299,86 @@ def simulate(exe, scenario, target, settings, start, stop, workdir, rtol=1e-6, i
     return Result(keep, data, stats), stats
 
 
+def check_supported(target, sample_period=SAMPLE_PERIOD_S, strategy=None):
+    """A :class:`~pyctrl.errors.SettingsError` naming ``strategy`` (default the target) when
+    the Modelica plant cannot run it: a C controller of pyctrl-sim (``native:*``), which
+    CaseStudy has no counterpart of, or a controller period other than its
+    :data:`SAMPLE_PERIOD_S` (the plant's step, fixed in the model)."""
+    name = target if strategy is None else strategy
+    if str(target).startswith("native:"):
+        raise SettingsError(f"strategy {name!r} ({target}) is a C controller of pyctrl-sim, which the Modelica "
+                            "plant does not have; it runs Python controllers only (the reference as its "
+                            "Python rule, pyctrl.controllers.reference:Reference)")
+    try:
+        ok = float(sample_period) == SAMPLE_PERIOD_S
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise SettingsError(f"strategy {name!r}: the Modelica plant calls its controller every "
+                            f"{SAMPLE_PERIOD_S:g} s, got sample period {sample_period!r}")
+
+
+def run_identity(target, settings, period, seed=0, weather=None, rtol=1e-6, sample_period=SAMPLE_PERIOD_S,
+                 warmup_days=None, stop_time=None):
+    """:func:`pyctrl.neighborhood.run.run_identity` of a run on this plant: the Python target
+    (never the native one), ``"plant": "modelica"``, and ``"stop_time"`` when the run ends
+    before the period does, so that no key of it equals a C plant's or a whole run's."""
+    from . import run as _run
+
+    warmup_days = _run.DEFAULT_WARMUP_DAYS if warmup_days is None else warmup_days
+    identity = _run.run_identity(target, settings, period, seed, weather, False, rtol, sample_period, warmup_days)
+    identity["plant"] = "modelica"
+    if stop_time is not None:
+        identity["stop_time"] = float(stop_time)
+    return identity
+
+
+def _ensure_profiles_csv(scen_dir):
+    """The scenario's profiles.csv, which the model's table reader needs: written from the
+    folder's other format by :func:`pyctrl.neighborhood.scenario.ensure_csv` where that exists."""
+    if (Path(scen_dir) / "profiles.csv").is_file():
+        return
+    from . import scenario as _scenario
+
+    ensure_csv = getattr(_scenario, "ensure_csv", None)
+    if ensure_csv is None:
+        raise SettingsError(f"scenario folder {scen_dir} has no profiles.csv, which the Modelica plant reads; "
+                            "make it again with `pyctrl neighborhood scenario`")
+    ensure_csv(scen_dir)
+    if not (Path(scen_dir) / "profiles.csv").is_file():
+        raise SettingsError(f"scenario folder {scen_dir}: ensure_csv wrote no profiles.csv")
+
+
 def run_case(target, settings, period, directory, seed=0, scenario_dir=None, weather=None, native=False,
              rtol=1e-6, sample_period=SAMPLE_PERIOD_S, identity=None, warmup_days=None, stop_time=None,
              omc=None, build_folder=None):
     """:func:`pyctrl.neighborhood.run.run_case` with the Modelica plant; returns the metrics dict.
 
     The same scenario (warm-up included), target resolution (no native controllers:
-    ``reference`` is the Python rule, which native:dhw_reference mirrors), MPC identification,
-    window and output files; run.json records ``"plant": "modelica"`` and the identity carries
-    it, so the key differs from the C plant's.  ``stop_time`` ends the run early (s; default the
-    scenario's stop), for tests.
+    ``reference`` is the Python rule, which native:dhw_reference mirrors; a ``native:*``
+    target is refused, :func:`check_supported`), MPC identification (on the C plant, so both
+    plants' MPC runs get the same fitted model), window and output files; run.json records
+    ``"plant": "modelica"`` and the identity carries it (:func:`run_identity`), so the key
+    differs from the C plant's.  ``stop_time`` ends the run early (s; default the scenario's
+    stop), for tests and quick checks; it is part of the identity.
     """
     from . import run as _run
 
-    if float(sample_period) != SAMPLE_PERIOD_S:
-        raise SettingsError(f"the Modelica plant calls its controller every {SAMPLE_PERIOD_S:g} s, "
-                            f"got sample period {sample_period!r}")
+    check_supported(_run.controller_target(target, False), sample_period, target)
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     warmup_days = _run.check_warmup(_run.DEFAULT_WARMUP_DAYS if warmup_days is None else warmup_days, period)
     if identity is None:
-        identity = _run.run_identity(target, settings, period, seed, weather, False, rtol, sample_period,
-                                     warmup_days)
+        identity = run_identity(target, settings, period, seed, weather, rtol, sample_period, warmup_days,
+                                stop_time)
     identity = dict(identity, plant="modelica")
+    if stop_time is not None:
+        identity["stop_time"] = float(stop_time)
     key = _run.run_key(identity)
     window = _run.parse_period(period)
     scen_dir = _run.ensure_scenario(_run.scenario_period(period, warmup_days), seed,
                                     scenario_dir or out / "scenario", weather)
+    _ensure_profiles_csv(scen_dir)
     scenario = _run.read_scenario(scen_dir)
     meta = scenario.meta
     resolved = _run.controller_target(target, False)
@@ -338,6 +391,9 @@ def run_case(target, settings, period, directory, seed=0, scenario_dir=None, wea
         mpc_report = out / "mpc_diagnostics.json"
         settings = {**fitted, "report": str(mpc_report), "report_from": window.start, **settings}
     stop = meta["stop"] if stop_time is None else float(stop_time)
+    if not window.start < stop <= meta["stop"]:
+        raise SettingsError(f"stop time {stop!r} s is not within the window of period {period!r} "
+                            f"({window.start:g} to {meta['stop']:g} s)")
     exe, build_times = build(omc, build_folder)
     t0 = time.perf_counter()
     result, stats = simulate(exe, scen_dir, resolved, settings, meta["start"], stop, out / "omc", rtol)
@@ -369,4 +425,4 @@ def run_case(target, settings, period, directory, seed=0, scenario_dir=None, wea
     return m
 
 
-__all__ = ["run_case", "build", "simulate", "Configured", "result_names", "log_stats", "MODEL"]
+__all__ = ["run_case", "run_identity", "check_supported", "build", "simulate", "Configured", "result_names", "log_stats", "MODEL"]

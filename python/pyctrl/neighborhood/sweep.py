@@ -73,6 +73,9 @@ DEFAULT_RUN_TIMEOUT_S = 1800.0
 #: Targets that are the built-in reference strategy, the one every run is normalised against.
 REFERENCE_TARGETS = ("reference", "native:dhw_reference", "pyctrl.controllers.reference:Reference")
 LOCK_NAME = ".sweep.lock"
+#: The plants a sweep can run on: pyctrl-sim's C plant, or the Modelica twin in OpenModelica
+#: (:mod:`pyctrl.neighborhood.modelica_plant`).
+PLANTS = ("c", "modelica")
 #: Exit status of a worker whose run failed with a Python error it wrote to error.json.
 _EXIT_RUN_FAILED = 3
 #: Exit status of a worker that found its parent gone.
@@ -236,24 +239,69 @@ def select_cases(spec, extra_settings=None, delta_ts=None, ks=None):
 
 # --------------------------------------------------------------------------- one run
 
-def run_identity(case, period, seed=0, weather=None):
-    """The identity (:func:`pyctrl.neighborhood.run.run_identity`) of ``case`` in ``period``."""
+def check_plant(plant, cases=(), window_hours=None):
+    """Refuse, before any work, what ``plant`` cannot run: an unknown plant, a case the
+    Modelica plant has no counterpart of (a ``native:*`` target, named by its label:
+    :func:`pyctrl.neighborhood.modelica_plant.check_supported`), or ``window_hours`` on the
+    C plant (its runner has no stop time).  A :class:`SettingsError` otherwise."""
+    if plant not in PLANTS:
+        raise SettingsError(f"plant {plant!r}: give one of {', '.join(PLANTS)}")
+    if window_hours is not None:
+        if plant != "modelica":
+            raise SettingsError("window_hours (a run shorter than its period) is for the Modelica plant only")
+        if isinstance(window_hours, bool) or not isinstance(window_hours, (int, float)) or \
+                not (math.isfinite(window_hours) and window_hours > 0):
+            raise SettingsError(f"window_hours must be a positive number of hours, got {window_hours!r}")
+    if plant == "modelica":
+        from . import modelica_plant
+
+        for c in cases:
+            modelica_plant.check_supported(c.target, modelica_plant.SAMPLE_PERIOD_S, c.label)
+
+
+def _stop_time(period, window_hours):
+    """The absolute stop (s) of a run cut to ``window_hours`` of ``period``'s window, or None."""
+    if window_hours is None:
+        return None
+    from .periods import parse_period
+
+    p = parse_period(period)
+    stop = p.start + 3600.0 * float(window_hours)
+    if stop > p.stop:
+        raise SettingsError(f"window_hours {window_hours!r}: period {period!r} has only "
+                            f"{(p.stop - p.start) / 3600.0:g} h")
+    return stop
+
+
+def run_identity(case, period, seed=0, weather=None, plant="c", warmup_days=None, window_hours=None):
+    """The identity (:func:`pyctrl.neighborhood.run.run_identity`) of ``case`` in ``period``
+    on ``plant``; the Modelica plant's carries ``"plant": "modelica"``
+    (:func:`pyctrl.neighborhood.modelica_plant.run_identity`), so its keys never equal the C
+    plant's.  The C plant's identity has no plant field (the keys of earlier sweeps hold)."""
     from . import run as nbh_run
 
-    return nbh_run.run_identity(case.target, case.settings, period, seed, weather)
+    if plant == "modelica":
+        from . import modelica_plant
+
+        return modelica_plant.run_identity(case.target, case.settings, period, seed, weather,
+                                           warmup_days=warmup_days, stop_time=_stop_time(period, window_hours))
+    check_plant(plant, (), window_hours)
+    if warmup_days is None:
+        return nbh_run.run_identity(case.target, case.settings, period, seed, weather)
+    return nbh_run.run_identity(case.target, case.settings, period, seed, weather, warmup_days=warmup_days)
 
 
-def run_dir(out, period, case, seed=0, weather=None, key=None):
+def run_dir(out, period, case, seed=0, weather=None, key=None, plant="c", warmup_days=None, window_hours=None):
     """``OUT/<period>/<label>-<key>``: the folder of ``case``'s run in ``period``."""
     from . import run as nbh_run
 
     if key is None:
-        key = nbh_run.run_key(run_identity(case, period, seed, weather))
+        key = nbh_run.run_key(run_identity(case, period, seed, weather, plant, warmup_days, window_hours))
     return Path(out) / re.sub(r"[^A-Za-z0-9_.:-]+", "_", period) / f"{case.slug}-{key}"
 
 
-def _base_row(case, period, seed=None):
-    return {"strategy": case.strategy, "period": period, "seed": seed, "label": case.label,
+def _base_row(case, period, seed=None, plant="c"):
+    return {"strategy": case.strategy, "period": period, "seed": seed, "plant": plant, "label": case.label,
             "number": case.number, "target": case.target, "reference": case.is_reference, "note": ""}
 
 
@@ -277,52 +325,67 @@ def _error_text(e):
     return "".join(traceback.format_exception_only(type(e), e)).strip()
 
 
-def run_one(case, period, out, seed, scenario_dir, weather=None, key=None):
-    """Run one case (in a worker process).  Returns its summary row; never raises but for a
-    KeyboardInterrupt.  A failure writes error.json in the run's folder."""
+def run_one(case, period, out, seed, scenario_dir, weather=None, key=None, plant="c", warmup_days=None,
+            window_hours=None):
+    """Run one case (in a worker process) on ``plant``.  Returns its summary row; never raises
+    but for a KeyboardInterrupt.  A failure writes error.json in the run's folder."""
     from . import run as nbh_run
     if isinstance(case, dict):
         case = Case(**case)
-    identity = run_identity(case, period, seed, weather)
-    key = key or nbh_run.run_key(identity)
-    directory = run_dir(out, period, case, key=key)
-    directory.mkdir(parents=True, exist_ok=True)
-    _atomic.remove_temporaries(directory)
-    row = _base_row(case, period, int(seed))
-    row.update({"key": key, "dir": str(directory)})
+    directory = None
+    row = _base_row(case, period, int(seed), plant)
     t0 = time.perf_counter()
     try:
-        metrics = nbh_run.run_case(case.target, case.settings, period, directory, seed=seed,
-                                   scenario_dir=scenario_dir, weather=weather, identity=identity)
+        identity = run_identity(case, period, seed, weather, plant, warmup_days, window_hours)
+        key = key or nbh_run.run_key(identity)
+        directory = run_dir(out, period, case, key=key)
+        directory.mkdir(parents=True, exist_ok=True)
+        _atomic.remove_temporaries(directory)
+        row.update({"key": key, "dir": str(directory)})
+        kwargs = {} if warmup_days is None else {"warmup_days": warmup_days}
+        if plant == "modelica":
+            from . import modelica_plant
+
+            metrics = modelica_plant.run_case(case.target, case.settings, period, directory, seed=seed,
+                                              scenario_dir=scenario_dir, weather=weather, identity=identity,
+                                              stop_time=_stop_time(period, window_hours), **kwargs)
+        else:
+            metrics = nbh_run.run_case(case.target, case.settings, period, directory, seed=seed,
+                                       scenario_dir=scenario_dir, weather=weather, identity=identity, **kwargs)
         row.update(_metric_values(metrics))
         row["status"] = "ok"
     except BaseException as e:  # a failed run must not take the others down
         if isinstance(e, KeyboardInterrupt):
             raise
         text = _error_text(e)
+        if directory is None:  # the identity itself failed: no folder of its own to write into
+            raise
         _atomic.write_json(directory / "error.json", {
             "error": text, "traceback": traceback.format_exc(), "case": asdict(case), "target": case.target,
-            "period": period, "seed": seed, "key": key, "pid": os.getpid()})
+            "period": period, "seed": seed, "plant": plant, "key": key, "pid": os.getpid()})
         row["status"] = text.replace("\n", " ")[:500]
     row["wall_s"] = row.get("wall_s") or time.perf_counter() - t0
     return row
 
 
-def completed_row(case, period, out, seed=0, weather=None, key=None):
+def completed_row(case, period, out, seed=0, weather=None, key=None, plant="c", warmup_days=None,
+                  window_hours=None):
     """The summary row of a run already completed in ``out`` (its key matches and every file
     passes the check), or None."""
-    row, _ = _completed(case, period, out, seed, weather, key)
+    row, _ = _completed(case, period, out, seed, weather, key, plant, warmup_days, window_hours)
     return row
 
 
-def _completed(case, period, out, seed, weather, key):
+def _completed(case, period, out, seed, weather, key, plant="c", warmup_days=None, window_hours=None):
     from . import run as nbh_run
 
-    d = run_dir(out, period, case, seed, weather, key)
+    d = run_dir(out, period, case, seed, weather, key, plant, warmup_days, window_hours)
     why, record, metrics = nbh_run.check_run(d, key or d.name.rsplit("-", 1)[1])
+    if not why and record.get("plant", "c") != plant:  # a key is a plant's: only a forged run.json gets here
+        why = f"run.json is of the {record.get('plant', 'c')} plant, this sweep runs the {plant} plant"
     if why:
         return None, why
-    row = _base_row(case, period, int(seed))
+    row = _base_row(case, period, int(seed), plant)
     row.update(_metric_values(metrics))
     row.update({"status": "ok", "key": record["key"], "dir": str(d)})
     return row, ""
@@ -509,7 +572,8 @@ def _worker_main():
     shared = _share_progress(d / _PROGRESS_FILE)  # noqa: F841 - kept alive for the whole run
     try:
         row = run_one(Case(**spec["case"]), spec["period"], spec["out"], spec["seed"], spec["scenario"],
-                      spec["weather"], spec["key"])
+                      spec["weather"], spec["key"], spec.get("plant", "c"), spec.get("warmup_days"),
+                      spec.get("window_hours"))
     except KeyboardInterrupt:
         os._exit(128 + signal.SIGINT)
     faulthandler.disable()
@@ -593,7 +657,7 @@ class _Worker:
         spec = self.spec
         case = Case(**spec["case"])
         d = Path(spec["dir"])
-        row = _base_row(case, spec["period"], spec["seed"])
+        row = _base_row(case, spec["period"], spec["seed"], spec.get("plant", "c"))
         row.update({"key": spec["key"], "dir": str(d), "note": spec.get("note", "")})
         why, record, metrics = nbh_run.check_run(d, spec["key"])
         if rc == 0 and not why:
@@ -630,7 +694,7 @@ class _Worker:
                 + (f": {hint}" if hint else ""))
         _atomic.write_json(d / "error.json", {
             "error": text, **extra, "target": case.target, "case": asdict(case), "period": spec["period"],
-            "seed": spec["seed"], "key": spec["key"], "dir": str(d), "pid": self.proc.pid,
+            "seed": spec["seed"], "plant": spec.get("plant", "c"), "key": spec["key"], "dir": str(d), "pid": self.proc.pid,
             "wall_s": wall, "when": when or None, "where": where or None, "stack": stack or None})
         self._drop_crash_log(d)
         row["status"] = text
@@ -643,7 +707,7 @@ class _Worker:
         why, _, metrics = nbh_run.check_run(self.spec["dir"], self.spec["key"])
         if why:
             return None
-        row = _base_row(Case(**self.spec["case"]), self.spec["period"], self.spec["seed"])
+        row = _base_row(Case(**self.spec["case"]), self.spec["period"], self.spec["seed"], self.spec.get("plant", "c"))
         row.update(_metric_values(metrics))
         row.update({"key": self.spec["key"], "dir": self.spec["dir"], "note": self.spec.get("note", ""),
                     "status": "ok"})
@@ -726,9 +790,10 @@ def seed_dir(out, seed, seeds):
     return Path(out) if len(seeds) == 1 else Path(out) / f"seed{int(seed)}"
 
 
-def _prepare_seed(seed, periods, root, weather, identify):
+def _prepare_seed(seed, periods, root, weather, identify, warmup_days=None, plant="c"):
     """The scenario folder of every period of one seed, in this order, and (for the periods in
     ``identify``) the MPC's identification, which then sits in its cache for the workers.
+    For the Modelica plant also the scenario's profiles.csv (the model's table reader needs it).
 
     One seed's periods go one after another: they share its PV sizing, which the first one
     computes and caches (:mod:`pyctrl.neighborhood.sizing`), so that running two of them at once
@@ -738,19 +803,25 @@ def _prepare_seed(seed, periods, root, weather, identify):
     folders = {}
     for p in periods:
         # The scenario spans the run's warm-up too (run.scenario_period).
-        folders[p] = str(nbh_run.ensure_scenario(nbh_run.scenario_period(p), seed, root, weather))
+        span = nbh_run.scenario_period(p) if warmup_days is None else nbh_run.scenario_period(p, warmup_days)
+        folders[p] = str(nbh_run.ensure_scenario(span, seed, root, weather))
+        if plant == "modelica":
+            from .modelica_plant import _ensure_profiles_csv
+
+            _ensure_profiles_csv(folders[p])
         if p in identify and hasattr(nbh_run, "identification_for"):
             nbh_run.identification_for(p, seed, folders[p], weather)
     return folders
 
 
-def _prepare(seeds, periods_of, root, weather, identify_of, workers):
+def _prepare(seeds, periods_of, root, weather, identify_of, workers, warmup_days=None, plant="c"):
     """{(period, seed): scenario folder}, the seeds prepared in parallel (``workers`` processes)
     when there are several.  A stop (SIGINT/SIGTERM) ends the helper processes at once."""
     jobs = [s for s in seeds if periods_of.get(s)]
     if len(jobs) <= 1 or (workers or os.cpu_count() or 1) <= 1:
         return {(p, s): f for s in jobs
-                for p, f in _prepare_seed(s, periods_of[s], root, weather, identify_of.get(s, [])).items()}
+                for p, f in _prepare_seed(s, periods_of[s], root, weather, identify_of.get(s, []), warmup_days,
+                                          plant).items()}
     import concurrent.futures as cf
     import multiprocessing as mp
 
@@ -758,7 +829,8 @@ def _prepare(seeds, periods_of, root, weather, identify_of, workers):
     ex = cf.ProcessPoolExecutor(max_workers=min(workers or os.cpu_count() or 1, len(jobs)),
                                 mp_context=mp.get_context("fork"))
     try:
-        futs = {ex.submit(_prepare_seed, s, periods_of[s], root, weather, identify_of.get(s, [])): s
+        futs = {ex.submit(_prepare_seed, s, periods_of[s], root, weather, identify_of.get(s, []), warmup_days,
+                          plant): s
                 for s in jobs}
         for f in cf.as_completed(futs):
             found.update({(p, futs[f]): d for p, d in f.result().items()})
@@ -779,8 +851,18 @@ def _wants_identification(case):
 
 
 def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True, weather=None,
-            run_timeout=DEFAULT_RUN_TIMEOUT_S, seeds=None):
+            run_timeout=DEFAULT_RUN_TIMEOUT_S, seeds=None, plant="c", warmup_days=None, window_hours=None):
     """Run every (case, period, seed) not yet done in ``out``; return all summary rows.
+
+    plant : "c" (pyctrl-sim, default) or "modelica": every run goes through
+           :func:`pyctrl.neighborhood.modelica_plant.run_case` (OpenModelica), its identity and key
+           carry ``"plant": "modelica"`` and its row ``plant``; CaseStudy is compiled (or found in
+           its cache) once before the first run.  A case it cannot run (``native:*``) is refused
+           before any work (:func:`check_plant`).
+    warmup_days : days simulated before each period (default that of
+           :func:`pyctrl.neighborhood.run.run_case`); part of the identity.
+    window_hours : the Modelica plant only: each run stops this many hours into its period's
+           window (tests, quick checks); part of the identity.
 
     seeds : list of seeds (each its own scenario: occupants and the PV sized on them), or None
            for ``[seed]``.  With more than one, each seed's runs go into ``OUT/seed<N>/``
@@ -808,6 +890,12 @@ def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True,
         raise SettingsError("no strategy to run")
     if not periods:
         raise SettingsError("no period to run")
+    check_plant(plant, cases, window_hours)
+    if warmup_days is not None:
+        for period in periods:
+            nbh_run.check_warmup(warmup_days, period)
+    for period in periods:
+        _stop_time(period, window_hours)
     out = check_output_dir(out).resolve()
     weather = None if weather in (None, "synthetic") else str(Path(weather).resolve())
     with hold(out), _Stop() as stop:
@@ -817,10 +905,10 @@ def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True,
                 s_out = seed_dir(out, s, seeds)
                 for period in periods:
                     for case in cases:
-                        identity = run_identity(case, period, s, weather)
+                        identity = run_identity(case, period, s, weather, plant, warmup_days, window_hours)
                         key = nbh_run.run_key(identity)
                         d = run_dir(s_out, period, case, key=key)
-                        done, why = _completed(case, period, s_out, s, weather, key)
+                        done, why = _completed(case, period, s_out, s, weather, key, plant)
                         if done:
                             rows.append(done)
                         else:
@@ -834,13 +922,20 @@ def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True,
                 if _wants_identification(case):
                     identify_of.setdefault(s, {})[period] = None
             scenarios = _prepare(seeds, {s: list(v) for s, v in periods_of.items()}, out / "scenarios", weather,
-                                 {s: list(v) for s, v in identify_of.items()}, workers if dask is None else 1)
+                                 {s: list(v) for s, v in identify_of.items()}, workers if dask is None else 1,
+                                 warmup_days, plant)
+            if plant == "modelica" and todo and dask is None:
+                # One compile (minutes) here, not one per worker racing for the cache.
+                from . import modelica_plant
+
+                modelica_plant.build()
             stop.preparing = False
             if stop.signum is not None:
                 raise SweepInterrupted([], stop.signum)
             specs = [{"case": asdict(case), "period": period, "out": str(seed_dir(out, s, seeds)), "seed": s,
                       "scenario": str(scenarios[(period, s)]), "weather": weather,
-                      "key": key, "dir": str(d), "note": note}
+                      "key": key, "dir": str(d), "note": note, "plant": plant, "warmup_days": warmup_days,
+                      "window_hours": window_hours}
                      for case, period, s, key, d, note in todo]
             if specs:
                 dispatch = _dispatch_dask if dask is not None else _dispatch_local
@@ -848,7 +943,7 @@ def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True,
         except SweepInterrupted as e:
             rows += e.rows
             done_keys = {r.get("key") for r in rows}
-            rows += [dict(_base_row(case, period, s), key=key, dir=str(d), status="interrupted", note="not run")
+            rows += [dict(_base_row(case, period, s, plant), key=key, dir=str(d), status="interrupted", note="not run")
                      for case, period, s, key, d, _ in todo if key not in done_keys]
             _link_latest(rows)
             raise SweepInterrupted(_ordered(rows, cases, periods), e.signum) from None
@@ -952,7 +1047,8 @@ def _dispatch_dask(specs, dask, timeout, bar, stop):
                         row = fut.result()
                     except Exception as e:  # the Dask worker itself died (KilledWorker), cancelled...
                         case = Case(**spec["case"])
-                        row = dict(_base_row(case, spec["period"], spec["seed"]), key=spec["key"], dir=spec["dir"],
+                        row = dict(_base_row(case, spec["period"], spec["seed"], spec.get("plant", "c")),
+                                   key=spec["key"], dir=spec["dir"],
                                    status=f"{case.target}: Dask task failed: {_error_text(e)}"[:500])
                     rows.append(row)
                     bar.update(row)
@@ -1040,7 +1136,7 @@ def corrected_consumption(row, ref):
 
 # --------------------------------------------------------------------------- results
 
-SUMMARY_COLUMNS = (("strategy", "period", "seed", "label", "number", "target", "key") + METRIC_KEYS
+SUMMARY_COLUMNS = (("strategy", "period", "seed", "plant", "label", "number", "target", "key") + METRIC_KEYS
                    + tuple(f"mpc_{k}" for k in MPC_ROW_KEYS) + ("consumption_corrected_kwh", "x",
                                                                 "x_uncorrected", "x_basis", "y", "status", "note"))
 

@@ -1,0 +1,66 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""sweep --plant: what the Modelica plant cannot run is refused before any work, naming the
+strategy, and the two plants' runs never share a key.  (The Modelica sweep itself runs in the
+OpenModelica stage: tests/test_omc_neighbourhood.py::test_sweep_runs_on_the_modelica_plant.)"""
+import subprocess
+import sys
+
+import pytest
+
+from conftest import pyctrl_child_env
+from pyctrl.errors import SettingsError
+from pyctrl.neighborhood import run, sweep
+
+
+def cli(*args, timeout=120):
+    return subprocess.run([sys.executable, "-m", "pyctrl.cli", "neighborhood", "sweep", *args], capture_output=True,
+                          text=True, timeout=timeout, env=pyctrl_child_env())
+
+
+def test_native_strategy_refused_before_any_work(tmp_path):
+    out = tmp_path / "out"
+    p = cli("--plant", "modelica", "--strategies", "reference,native:dhw_reference", "--periods", "winter",
+            "-o", str(out))
+    assert p.returncode == 2, p.stderr
+    assert "'dhw_reference' (native:dhw_reference)" in p.stderr and "Modelica plant" in p.stderr, p.stderr
+    assert not out.exists()
+
+
+def test_the_c_plant_still_takes_native_targets(tmp_path):
+    cases = sweep.select_cases("native:dhw_reference")
+    sweep.check_plant("c", cases)
+    with pytest.raises(SettingsError, match="dhw_reference"):
+        sweep.check_plant("modelica", cases)
+
+
+def test_unknown_plant_and_cut_windows_refused(tmp_path):
+    cases = sweep.select_cases("reference")
+    with pytest.raises(SettingsError, match="plant 'dymola'"):
+        sweep.execute(cases, ["winter"], tmp_path / "a", plant="dymola")
+    with pytest.raises(SettingsError, match="Modelica plant only"):
+        sweep.execute(cases, ["winter"], tmp_path / "b", plant="c", window_hours=2)
+    with pytest.raises(SettingsError, match="has only 72 h"):
+        sweep.execute(cases, ["winter"], tmp_path / "c", plant="modelica", window_hours=73)
+    assert not any((tmp_path / n).exists() for n in "abc")
+    p = cli("--plant", "dymola", "--periods", "winter", "-o", str(tmp_path / "d"))
+    assert p.returncode == 2 and "--plant" in p.stderr
+
+
+def test_modelica_sample_period_refused():
+    from pyctrl.neighborhood import modelica_plant
+
+    with pytest.raises(SettingsError, match="'clock_dhw'.*every 60 s, got sample period 30"):
+        modelica_plant.check_supported("clock_dhw", 30.0)
+    with pytest.raises(SettingsError, match="every 60 s"):
+        modelica_plant.run_case("reference", None, "winter", "/nonexistent/never-made", sample_period=30.0)
+
+
+def test_keys_differ_by_plant_and_window():
+    case = sweep.select_cases("reference")[0]
+    c = sweep.run_identity(case, "winter", 0)
+    m = sweep.run_identity(case, "winter", 0, plant="modelica")
+    cut = sweep.run_identity(case, "winter", 0, plant="modelica", window_hours=6)
+    assert "plant" not in c and m["plant"] == "modelica" and cut["stop_time"] == m["start"] + 6 * 3600.0
+    assert len({run.run_key(c), run.run_key(m), run.run_key(cut)}) == 3
+    # the C identity is the one of earlier sweeps: their results are still found
+    assert c == run.run_identity(case.target, case.settings, "winter", 0, None)
