@@ -6,12 +6,13 @@ year's scenario built in at most 15 s).
 
 Each phase's peak is read from ``resource.getrusage`` (ru_maxrss, the process's high-water
 mark so far), so the figure after the simulation is the peak of everything before it too.
-Run a shorter horizon (``--days``) to see how memory and time grow with the length; a year
-needs the memory the harness' result table takes (rows x columns x 8 bytes), which the
-report states before it starts.
+Run a shorter horizon (``--days``) to see how memory and time grow with the length: the
+scenario is written a month at a time and the plant reads a day of it at a time; a run of
+more than 31 days keeps only the plant's sums and totals (29 columns of 60 s rows, 2 MB per
+simulated day), from which its metrics are the same as from the full table.
 
 Usage: python bench/neighborhood_year.py [--days 365] [--start 2011-01-01] [--weather FILE]
-       [--warmup-days 0] [--json OUT.json] [--scenario-only]
+       [--warmup-days 0] [--json OUT.json] [--scenario-only] [--csv]
 """
 import argparse
 import datetime as dt
@@ -25,6 +26,7 @@ from pathlib import Path
 
 from pyctrl.neighborhood import run as nbh_run
 from pyctrl.neighborhood import scenario as nbh_scenario
+from pyctrl.neighborhood import sizing
 
 
 def rss_mb():
@@ -57,6 +59,8 @@ def main(argv=None):
     ap.add_argument("--json", default=None, help="also write the figures there")
     ap.add_argument("--scenario-only", action="store_true",
                     help="build and write the scenario, but do not simulate it")
+    ap.add_argument("--csv", action="store_true", default=None,
+                    help="also write profiles.csv (the default does for periods up to 31 days only)")
     a = ap.parse_args(argv)
     window = period_of(a.start, a.days)
     report = {"window": window, "days": a.days, "warmup_days": a.warmup_days,
@@ -65,17 +69,25 @@ def main(argv=None):
         span = nbh_run.scenario_period(window, a.warmup_days)
         # The occupants' year and the PV profile (Context) are built for any window; the
         # plant-based PV sizing comes from its cache (built once per seed and weather).
+        # The occupants' year, the PV profile and the plant-based PV sizing are made once per
+        # seed and weather (the sizing is cached on disk): timed apart from the scenario itself.
         t0, c0 = time.perf_counter(), cpu_s()
-        scen = nbh_scenario.generate(span, 0, a.weather)
-        report["scenario_build_s"] = time.perf_counter() - t0
-        report["scenario_build_cpu_s"] = cpu_s() - c0
+        ctx = nbh_scenario.Context(0, a.weather)
+        use = sizing.yearly_use(ctx)
+        report["context_and_sizing_s"] = time.perf_counter() - t0
+        report["context_and_sizing_cpu_s"] = cpu_s() - c0
+        report["sizing_was_cached"] = bool(getattr(use, "cached", False))
+        t0, c0 = time.perf_counter(), cpu_s()
+        # Rendered and written a chunk at a time (profiles.bin; profiles.csv only on request),
+        # as every run writes its scenario.
+        scen = nbh_scenario.write_scenario(Path(tmp) / "scenario", span, 0, a.weather, csv=a.csv, context=ctx)
+        report["scenario_build_and_write_s"] = time.perf_counter() - t0
+        report["scenario_build_and_write_cpu_s"] = cpu_s() - c0
         report["scenario_rows"], report["scenario_cols"] = scen.data.shape
-        t0, c0 = time.perf_counter(), cpu_s()
-        nbh_scenario.write(scen, Path(tmp) / "scenario")
-        report["scenario_write_s"] = time.perf_counter() - t0
-        report["scenario_write_cpu_s"] = cpu_s() - c0
-        report["scenario_csv_mb"] = (Path(tmp) / "scenario" / "profiles.csv").stat().st_size / 1e6
-        del scen
+        report["scenario_bin_mb"] = (Path(tmp) / "scenario" / "profiles.bin").stat().st_size / 1e6
+        csv = Path(tmp) / "scenario" / "profiles.csv"
+        report["scenario_csv_mb"] = csv.stat().st_size / 1e6 if csv.exists() else None
+        del scen, ctx
         report["rss_mb_after_scenario"] = rss_mb()
         print(json.dumps(report), file=sys.stderr, flush=True)
         if a.scenario_only:
@@ -87,6 +99,9 @@ def main(argv=None):
         report["run_case_wall_s"] = time.perf_counter() - t0
         report["run_case_cpu_s"] = cpu_s() - c0
         report["simulation_wall_s"] = m["wall_s"]
+        run = json.loads((Path(tmp) / "run" / "run.json").read_text())
+        report["result_columns"] = run.get("columns")
+        report["cvode_steps"] = run["stats"]["steps"] if run.get("stats") else None
         report["rss_mb_after_run"] = rss_mb()
         report["load_average_1min"] = os.getloadavg()[0]
         report["timeseries_npz_mb"] = (Path(tmp) / "run" / "timeseries.npz").stat().st_size / 1e6

@@ -151,6 +151,10 @@ static const pyctrl_model_var nbh_vars[] = {
     GOUT(O_P_LOSS, "P_loss", "W", "Feeder ohmic losses now")
     GOUT(O_P_HEAD, "P_head", "W", "Power imported at the feeder head now (negative: export)")
     GOUT(O_V_MAX_NOW, "V_max", "V", "Highest node voltage now")
+    GOUT(O_V_MIN_NOW, "V_min", "V", "Lowest voltage at a dwelling's connection now")
+    GOUT(O_P_PV_SUM, "P_pv_sum", "W", "PV power injected by all dwellings now")
+    GOUT(O_P_USE_SUM, "P_use_sum", "W", "Heat pumps plus households of all dwellings now")
+    GOUT(O_SLAB_ENERGY_KWH, "slab_energy_kwh", "kWh", "Heat in all floor-heating slabs above 0 degC (part of zone_energy_kwh)")
 };
 
 #define M_T_TOP(k) O_T_TOP + (k) - 1,
@@ -391,7 +395,7 @@ static int nbh_outputs(const void *data, const double *p, double t, const double
     const feeder_solution *sol = grid_for(d, p, u);
     double r_pv, r_curt, r_load, r_gain, dt;
     double deficit = 0.0, draw = 0.0, tank_loss = 0.0, tank_energy = 0.0, zone_loss = 0.0, zone_energy = 0.0;
-    double v_max = 0.0, pv_kwh;
+    double v_max = 0.0, v_min = HUGE_VAL, pv_sum = 0.0, use_sum = 0.0, slab_energy = 0.0, pv_kwh;
     int k;
 
     if (sol == NULL) {
@@ -422,6 +426,10 @@ static int nbh_outputs(const void *data, const double *p, double t, const double
         tank_energy += nbh_tank_energy(p, xd);
         zone_loss += xd[XD_E_ZONE_LOSS];
         zone_energy += p[P_C_AIR] * xd[XD_T_AIR] + p[P_C_MASS] * xd[XD_T_MASS] + p[P_C_SLAB] * xd[XD_T_SLAB];
+        slab_energy += p[P_C_SLAB] * xd[XD_T_SLAB];
+        v_min = fmin(v_min, out[O_V + k]);
+        pv_sum += out[O_P_PV + k];
+        use_sum += out[O_P_HP + k] + out[O_P_LOAD + k];
     }
     for (k = 0; k < FEEDER_N_NODES; k++) {
         if (sol->v[k] > v_max) {
@@ -455,6 +463,10 @@ static int nbh_outputs(const void *data, const double *p, double t, const double
     out[O_P_LOSS] = sol->loss_w;
     out[O_P_HEAD] = sol->p_head_w;
     out[O_V_MAX_NOW] = v_max;
+    out[O_V_MIN_NOW] = v_min;
+    out[O_P_PV_SUM] = pv_sum;
+    out[O_P_USE_SUM] = use_sum;
+    out[O_SLAB_ENERGY_KWH] = slab_energy / NBH_J_PER_KWH;
     return 0;
 }
 

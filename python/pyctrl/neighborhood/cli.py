@@ -134,6 +134,9 @@ def _run_configure(p):
     p.add_argument("--plant", choices=("c", "modelica"), default="c",
                    help="c: pyctrl-sim's C plant (default); modelica: PyCtrl.Examples.Neighbourhood.CaseStudy "
                         "in OpenModelica (compiled once, cached; Python controllers only)")
+    p.add_argument("--pv-factor", type=float, default=1.0, metavar="F",
+                   help="PV size over the dwelling's simulated yearly use (default 1.0, the paper's rule); "
+                        "part of the run's identity (C plant only)")
     p.add_argument("--output", "-o", required=True, metavar="DIR",
                    help="folder for metrics.json, timeseries.npz and run.json")
 
@@ -154,7 +157,8 @@ def _settings_failure(message):
 def _run_run(args):
     from ..errors import PyctrlError, SimulationError
     from .periods import parse_period
-    from .run import DEFAULT_WARMUP_DAYS, check_warmup, controller_target, ensure_scenario, run_case, scenario_period
+    from .run import (DEFAULT_WARMUP_DAYS, check_pv_factor, check_warmup, controller_target, ensure_scenario,
+                      run_case, scenario_period)
     from .sweep import Case, check_case, check_output_dir
 
     try:
@@ -164,8 +168,11 @@ def _run_run(args):
                         dict(args.settings or {})))
         out = check_output_dir(args.output)
         warmup = check_warmup(DEFAULT_WARMUP_DAYS if args.warmup_days is None else args.warmup_days, args.period)
+        pv_factor = check_pv_factor(args.pv_factor)
+        if args.plant == "modelica" and pv_factor != 1.0:
+            raise PyctrlError("--pv-factor: the Modelica plant runs the paper's sizing (1.0) only")
         if args.scenario is not None:  # a folder of another seed or period is refused here, not replaced
-            ensure_scenario(scenario_period(args.period, warmup), args.seed, args.scenario, args.weather)
+            ensure_scenario(scenario_period(args.period, warmup), args.seed, args.scenario, args.weather, pv_factor)
     except PyctrlError as e:
         return _fail("run", e, EXIT_BAD_INPUT)
     import faulthandler
@@ -173,12 +180,13 @@ def _run_run(args):
     # A controller that crashes the process still says where (the Python stack on stderr).
     faulthandler.enable()
     try:
-        run = run_case
+        run, extra = run_case, {"pv_factor": pv_factor}
         if args.plant == "modelica":
             from .modelica_plant import run_case as run  # the same call on the omc plant
+            extra = {}
         m = run(args.strategy, args.settings, args.period, out, seed=args.seed,
                 scenario_dir=args.scenario, weather=args.weather, native=not args.python,
-                warmup_days=warmup)
+                warmup_days=warmup, **extra)
     except SimulationError as e:
         why = _settings_failure(str(e))
         if why:

@@ -74,6 +74,12 @@ PLANT_TOTALS = ("hp_kwh", "household_kwh", "consumption_kwh", "pv_produced_kwh",
 #: Plant outputs of the energy account (running totals and stored heat, kWh).
 ACCOUNT_OUTPUTS = ("tank_heat_kwh", "fh_heat_kwh", "zone_gain_kwh", "draw_kwh", "zone_loss_kwh",
                    "tank_energy_kwh", "zone_energy_kwh")
+#: What a long run keeps of the plant's result (pyctrl.simulate(columns=...)): every metric
+#: above comes from these, at the same values as from the full table, except that the rows'
+#: per-dwelling detail (T_top[k], V[k], P_hp[k]...) is not there for plots.
+LONG_RUN_COLUMNS = ("time", "T_out") + PLANT_TOTALS + ACCOUNT_OUTPUTS + (
+    "slab_energy_kwh", "V_max", "V_min", "P_pv_sum", "P_use_sum", "P_loss", "P_head", "import_kwh", "export_kwh",
+    "self_consumption_head")
 #: |residual| of the energy account allowed, as a share of heat_in (plus 0.01 kWh): CVODE's
 #: relative tolerance (1e-6 per step) accumulates over the steps of a window.
 ACCOUNT_TOLERANCE = 1e-3
@@ -92,8 +98,21 @@ def _n_dwellings(result):
     while f"T_top[{k + 1}]" in result:
         k += 1
     if k == 0:
-        raise KeyError("the result has no T_top[1] column: not a neighbourhood run")
+        raise KeyError("the result has no T_top[1] column (a long run that kept only the sums needs "
+                       "n_dwellings=...): not a neighbourhood run")
     return k
+
+
+def _has_block(result, name, n):
+    return f"{name}[1]" in result and f"{name}[{n}]" in result
+
+
+def _summed(result, name, n, total):
+    """Per row, the sum over the dwellings of ``name`` (its per-dwelling columns), else the
+    plant's own sum ``total`` (what a long run keeps); None with neither."""
+    if _has_block(result, name, n):
+        return _block(result, name, n).sum(axis=1)
+    return np.asarray(result[total], float) if total in result else None
 
 
 def _block(result, name, n):
@@ -206,7 +225,9 @@ def energy_account(result, n, c_slab=None):
         tanks = float(col["tank_energy_kwh"][i])
         zone_all = float(col["zone_energy_kwh"][i])
         slabs = None
-        if c_slab is not None and f"T_slab[{n}]" in result:
+        if "slab_energy_kwh" in result and f"T_slab[{n}]" not in result:
+            slabs = float(result["slab_energy_kwh"][i])  # a long run keeps the plant's sum only
+        elif c_slab is not None and f"T_slab[{n}]" in result:
             # The plant counts the slabs' heat above 0 degC in zone_energy_kwh.
             slabs = float(sum(result[f"T_slab[{k}]"][i] for k in range(1, n + 1)) * c_slab / 3.6e6)
         zones = zone_all if slabs is None else zone_all - slabs
@@ -225,20 +246,21 @@ def energy_account(result, n, c_slab=None):
             "hp_heat_kwh": change("tank_heat_kwh") + change("fh_heat_kwh")}
 
 
-def compute(result, scenario=None, wall_s=None, window_start=None, c_slab=None):
+def compute(result, scenario=None, wall_s=None, window_start=None, c_slab=None, n_dwellings=None):
     """Metrics dict of a neighbourhood result (a pyctrl.simulate Result or anything with
     ``names``, ``in`` and ``[name]``); ``scenario``: the :class:`~.scenario.Scenario` it ran,
     needed for PV availability, draws and set-points when the plant does not report them.
     ``window_start`` (s): count only the rows from there on (the evaluation window after a
     warm-up).  ``c_slab`` (J/K): the slabs' heat capacity for the stored-heat split (default:
-    the plant's parameter)."""
+    the plant's parameter).  ``n_dwellings``: needed when the result has no per-dwelling
+    columns (a long run keeps the plant's sums and totals only, see :data:`LONG_RUN_COLUMNS`)."""
     rows = window_rows(result["time"], window_start)
     warm = rows.start > 0
     if warm:
         result = _RowsView(result, rows)
         if scenario is not None:
             scenario = _ScenarioView(scenario, window_start)
-    n = _n_dwellings(result)
+    n = _n_dwellings(result) if n_dwellings is None else int(n_dwellings)
     t = np.asarray(result["time"], float)
     dt = _dt(t)
 
@@ -247,12 +269,15 @@ def compute(result, scenario=None, wall_s=None, window_start=None, c_slab=None):
 
     def energy(key, name):
         c = _cumulative(result, key)
+        if c is None and not _has_block(result, name, n):
+            return None  # the plant's running total (PLANT_TOTALS) fills it in below
         return c if c is not None else integral_kwh(name)
 
     out = {}
     out["hp_kwh"] = energy("hp_kwh", "P_hp")
     out["household_kwh"] = energy("household_kwh", "P_load")
-    out["consumption_kwh"] = out["hp_kwh"] + out["household_kwh"]
+    out["consumption_kwh"] = (None if out["hp_kwh"] is None or out["household_kwh"] is None
+                              else out["hp_kwh"] + out["household_kwh"])
     out["pv_produced_kwh"] = energy("pv_produced_kwh", "P_pv")
     avail = _cumulative(result, "pv_available_kwh")
     if avail is None:
@@ -261,18 +286,23 @@ def compute(result, scenario=None, wall_s=None, window_start=None, c_slab=None):
         elif scenario is not None:
             avail = float(np.sum(_scenario_on_rows(scenario, "P_pv_avail", t) * dt[:, None]) / 3.6e6)
     out["pv_available_kwh"] = avail
-    out["pv_curtailed_kwh"] = None if avail is None else avail - out["pv_produced_kwh"]
+    out["pv_curtailed_kwh"] = None if avail is None or out["pv_produced_kwh"] is None \
+        else avail - out["pv_produced_kwh"]
     loss = _cumulative(result, "ohmic_loss_kwh")
     if loss is None and "P_loss" in result:
         loss = float(np.sum(result["P_loss"] * dt) / 3.6e6)
     out["ohmic_loss_kwh"] = loss
 
-    pv = _block(result, "P_pv", n).sum(axis=1)
-    use = _block(result, "P_hp", n).sum(axis=1) + _block(result, "P_load", n).sum(axis=1)
-    produced = float(np.sum(pv * dt))
-    out["self_consumption"] = float(np.sum(np.minimum(pv, use) * dt) / produced) if produced > 0 else None
+    pv = _summed(result, "P_pv", n, "P_pv_sum")
+    if _has_block(result, "P_hp", n) and _has_block(result, "P_load", n):
+        use = _block(result, "P_hp", n).sum(axis=1) + _block(result, "P_load", n).sum(axis=1)
+    else:
+        use = np.asarray(result["P_use_sum"], float) if "P_use_sum" in result else None
+    produced = float(np.sum(pv * dt)) if pv is not None else 0.0
+    out["self_consumption"] = (float(np.sum(np.minimum(pv, use) * dt) / produced)
+                               if produced > 0 and use is not None else None)
 
-    if scenario is not None:
+    if scenario is not None and (_has_block(result, "T_tap", n) or _has_block(result, "T_top", n)):
         deliver = _block(result, "T_tap" if "T_tap[1]" in result else "T_top", n)
         out["dhw_cold_draws"] = _cold_draws(scenario.block("dhw"), scenario["time"], deliver, t)
     else:
@@ -283,11 +313,19 @@ def compute(result, scenario=None, wall_s=None, window_start=None, c_slab=None):
         out["zone_deficit_kh"] = float(np.sum(deficit * dt[:, None]) / 3600.0)
     else:
         out["zone_deficit_kh"] = None
-    v = _block(result, "V", n)
-    out["max_voltage_v"] = float(np.max(v))
-    out["min_voltage_v"] = float(np.min(v))
-    on = _block(result, "pv_on", n) > 0.5
-    out["inverter_trips"] = int(np.sum(on[:-1] & ~on[1:]))
+    if _has_block(result, "V", n):
+        v = _block(result, "V", n)
+        out["max_voltage_v"] = float(np.max(v))
+        out["min_voltage_v"] = float(np.min(v))
+    else:  # a long run: the plant's extremes over the dwellings at each row
+        v = np.asarray(result["V_max"], float)
+        out["max_voltage_v"] = float(np.max(v))
+        out["min_voltage_v"] = float(np.min(result["V_min"])) if "V_min" in result else None
+    if _has_block(result, "pv_on", n):
+        on = _block(result, "pv_on", n) > 0.5
+        out["inverter_trips"] = int(np.sum(on[:-1] & ~on[1:]))
+    else:
+        out["inverter_trips"] = None  # the plant's count (PLANT_TOTALS) fills it in below
     # The plant's own running totals are exact (integrated by CVODE or summed
     # at every discrete instant, not only at the rows): use them where it
     # reports them.  Each is a total "since the start", so last - first.
@@ -322,4 +360,4 @@ def compute(result, scenario=None, wall_s=None, window_start=None, c_slab=None):
     return out
 
 
-__all__ = ["compute", "energy_account", "window_rows", "CUMULATIVE", "ACCOUNT_TOLERANCE"]
+__all__ = ["compute", "energy_account", "window_rows", "CUMULATIVE", "ACCOUNT_TOLERANCE", "LONG_RUN_COLUMNS"]

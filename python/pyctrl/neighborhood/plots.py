@@ -34,6 +34,10 @@ def plot_day(run_dir, output, day=None, title=None):
     run_dir = Path(run_dir)
     r = load_timeseries(run_dir)
     record = json.loads((run_dir / "run.json").read_text())
+    if "T_top[1]" not in r:
+        raise ValueError(f"{run_dir}: a long run keeps only the neighbourhood's sums and totals "
+                         "(run.json: \"columns\": \"long-run\"), not the dwellings' rows this plot draws; "
+                         "run the days you want to see as their own period")
     scenario = read_scenario(record["scenario"])
     t = r["time"]
     if day is None:  # the day the feeder's voltage peaks: where curtailment happens

@@ -9,6 +9,7 @@ writes
 DIR/metrics.json     :func:`pyctrl.neighborhood.metrics.compute` over the evaluation window
                      only (plus "strategy", "period", "warmup_days")
 DIR/timeseries.npz   every column of the result ("names" and "data") over the window, compressed
+                     (a run of more than LONG_RUN_DAYS keeps metrics.LONG_RUN_COLUMNS only)
 DIR/run.json         the exact target, settings, seed, period, warm-up, sample period, scenario
                      folder and the harness' counters, enough to repeat the run, plus the run's
                      identity and its key (below); written last, so it marks a finished run.
@@ -53,8 +54,12 @@ from .. import _atomic
 from ..errors import SettingsError
 from . import metrics as _metrics
 from .periods import CALENDAR_YEAR, DAY_S, YEAR_DAYS, parse_period
+
+#: Runs whose scenario spans more days keep only metrics.LONG_RUN_COLUMNS of the result (in
+#: memory and in timeseries.npz), so that a year fits in memory; shorter ones keep every column.
+LONG_RUN_DAYS = 31
 from .. import _profiles
-from .scenario import FORMAT, read_scenario, write_scenario
+from .scenario import DEFAULT_PV_FACTOR, FORMAT, read_scenario, write_scenario
 from .sweep import METRIC_KEYS
 
 MODEL = "neighborhood"
@@ -145,16 +150,32 @@ def scenario_period(period, warmup_days=DEFAULT_WARMUP_DAYS):
 
 
 def run_identity(target, settings, period, seed=0, weather=None, native=True, rtol=1e-6,
-                 sample_period=SAMPLE_PERIOD_S, warmup_days=DEFAULT_WARMUP_DAYS):
-    """Everything that determines a run's result, as a JSON-serialisable dict."""
+                 sample_period=SAMPLE_PERIOD_S, warmup_days=DEFAULT_WARMUP_DAYS, pv_factor=DEFAULT_PV_FACTOR):
+    """Everything that determines a run's result, as a JSON-serialisable dict: the case, and the
+    plant as built here (the C library's and the profile generators' SHA-256, the parameters:
+    :func:`.sizing.plant_identity`), so that a rebuilt plant never reuses an older result."""
     from .. import __version__
+    from .sizing import plant_identity
 
     p = parse_period(period)
+    plant = plant_identity()
     return {"target": controller_target(target, native), "settings": dict(settings or {}),
             "seed": int(seed), "weather": weather_id(weather), "start": p.start, "stop": p.stop,
-            "warmup_days": check_warmup(warmup_days, period),
+            "warmup_days": check_warmup(warmup_days, period), "pv_factor": check_pv_factor(pv_factor),
             "sample_period": float(sample_period), "rtol": float(rtol), "model": MODEL,
-            "scenario_format": FORMAT, "pyctrl_version": __version__}
+            "scenario_format": FORMAT, "pyctrl_version": __version__,
+            "plant_library_sha256": plant["library_sha256"], "generators_sha256": plant["generators_sha256"]}
+
+
+def check_pv_factor(pv_factor):
+    """``pv_factor`` as a float in (0, 10] (the PV sizing factor; 1.0 is the paper's rule)."""
+    try:
+        f = float(pv_factor)
+    except (TypeError, ValueError):
+        raise SettingsError(f"--pv-factor {pv_factor!r} is not a number") from None
+    if not (0.0 < f <= 10.0):
+        raise SettingsError(f"--pv-factor must be in (0, 10], got {pv_factor!r} (1.0: PV covers the yearly use)")
+    return f
 
 
 def run_key(identity):
@@ -241,10 +262,14 @@ def _want_weather(weather):
     return "synthetic" if weather in (None, "synthetic") else str(Path(weather).resolve())
 
 
-def _scenario_mismatch(meta, period, seed, weather):
-    """What differs between a scenario's meta and the asked (period, seed, weather), or ""."""
+def _scenario_mismatch(meta, period, seed, weather, pv_factor=DEFAULT_PV_FACTOR):
+    """What differs between a scenario's meta and the asked (period, seed, weather, PV factor), or ""."""
     p = parse_period(period)
     have, want = [], []
+    factor = (meta.get("pv_sizing") or {}).get("factor", DEFAULT_PV_FACTOR)
+    if factor != float(pv_factor):
+        have.append(f"PV factor {factor!r}")
+        want.append(f"PV factor {float(pv_factor)!r}")
     if meta.get("format") != FORMAT:
         have.append(f"format {meta.get('format')!r}")
         want.append(f"format {FORMAT}")
@@ -262,10 +287,11 @@ def _scenario_mismatch(meta, period, seed, weather):
     return f"it holds {', '.join(have)}; this run asks for {', '.join(want)}"
 
 
-def _slug(period, seed, weather):
+def _slug(period, seed, weather, pv_factor=DEFAULT_PV_FACTOR):
     wid = weather_id(weather)
     stem = "synthetic" if wid == "synthetic" else f"{Path(weather).stem}_{wid[7:15]}"
-    return re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{period}_seed{int(seed)}_{stem}")
+    pv = "" if float(pv_factor) == DEFAULT_PV_FACTOR else f"_pv{float(pv_factor):g}"
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{period}_seed{int(seed)}_{stem}{pv}")
 
 
 def _read_meta(folder):
@@ -275,7 +301,7 @@ def _read_meta(folder):
     return meta, why
 
 
-def ensure_scenario(period, seed, directory, weather=None):
+def ensure_scenario(period, seed, directory, weather=None, pv_factor=DEFAULT_PV_FACTOR):
     """The scenario folder for (period, seed, weather), made if needed; returns it as a Path.
 
     When ``directory`` holds a scenario.json it is a scenario folder (e.g. written by
@@ -291,17 +317,17 @@ def ensure_scenario(period, seed, directory, weather=None):
         if meta is None:
             raise SettingsError(f"scenario folder {d}: {why}; make it again with "
                                 "`pyctrl neighborhood scenario` or give another folder")
-        diff = _scenario_mismatch(meta, period, seed, weather)
+        diff = _scenario_mismatch(meta, period, seed, weather, pv_factor)
         if diff:
             raise SettingsError(f"scenario folder {d} is not the scenario of this run: {diff}; "
-                                "give matching --period/--seed/--weather (a run's scenario spans its "
-                                "warm-up too), or another folder")
+                                "give matching --period/--seed/--weather/--pv-factor (a run's scenario "
+                                "spans its warm-up too), or another folder")
         return d
-    target = d / _slug(period, seed, weather)
+    target = d / _slug(period, seed, weather, pv_factor)
     meta, _ = _read_meta(target)
-    if meta is not None and not _scenario_mismatch(meta, period, seed, weather):
+    if meta is not None and not _scenario_mismatch(meta, period, seed, weather, pv_factor):
         return target
-    write_scenario(target, period, seed, weather)
+    write_scenario(target, period, seed, weather, pv_factor=pv_factor)
     return target
 
 
@@ -360,7 +386,7 @@ def identification_for(period, seed, scen_dir, weather):
 
 def run_case(target, settings, period, directory, seed=0, scenario_dir=None, weather=None,
              native=True, rtol=1e-6, sample_period=SAMPLE_PERIOD_S, identity=None,
-             warmup_days=DEFAULT_WARMUP_DAYS):
+             warmup_days=DEFAULT_WARMUP_DAYS, pv_factor=DEFAULT_PV_FACTOR):
     """Run ``target`` on the neighbourhood for ``period`` and write DIR; returns the metrics dict.
 
     Parameters
@@ -386,6 +412,8 @@ def run_case(target, settings, period, directory, seed=0, scenario_dir=None, wea
     warmup_days : int
         Whole days simulated under the same controller before ``period``; the metrics cover
         ``period`` only.  The scenario spans both (:func:`scenario_period`).
+    pv_factor : float
+        The scenario's PV sizing factor (1.0: PV covers the yearly use, the paper's rule).
     """
     from ..simulate import simulate
 
@@ -394,11 +422,11 @@ def run_case(target, settings, period, directory, seed=0, scenario_dir=None, wea
     warmup_days = check_warmup(warmup_days, period)
     if identity is None:
         identity = run_identity(target, settings, period, seed, weather, native, rtol, sample_period,
-                                warmup_days)
+                                warmup_days, pv_factor)
     key = run_key(identity)
     window = parse_period(period)
     scen_dir = ensure_scenario(scenario_period(period, warmup_days), seed, scenario_dir or out / "scenario",
-                               weather)
+                               weather, pv_factor)
     # Only scenario.json here: the profiles (the largest input of a long run) are read only
     # when the result lacks a plant total that the metrics would estimate from them.
     meta, why = _read_json_object(scen_dir / "scenario.json")
@@ -419,13 +447,19 @@ def run_case(target, settings, period, directory, seed=0, scenario_dir=None, wea
               "scenario": str(scen_dir.resolve()), "start_time": meta["start"],
               "window_start_time": window.start, "stop_time": meta["stop"], "warmup_days": warmup_days,
               "sample_period": float(sample_period), "rtol": rtol, "model": MODEL}
+    # A long run keeps the plant's sums and totals only (the metrics are the same, see
+    # metrics.LONG_RUN_COLUMNS): every column of every 60 s row is 11 MB per simulated day.
+    long_run = meta["stop"] - meta["start"] > LONG_RUN_DAYS * DAY_S
+    record["columns"] = "long-run" if long_run else "all"
     t0 = time.perf_counter()
     result = simulate(MODEL, resolved, settings or None, period=sample_period, stop_time=meta["stop"],
-                      start_time=meta["start"], rtol=rtol, params={"scenario": str(scen_dir.resolve())})
+                      start_time=meta["start"], rtol=rtol, params={"scenario": str(scen_dir.resolve())},
+                      columns=_metrics.LONG_RUN_COLUMNS if long_run else None)
     wall = time.perf_counter() - t0
     names = list(result.names)
     scenario = None if all(k in result for k in _metrics.SCENARIO_FREE) else read_scenario(scen_dir)
-    m = _metrics.compute(result, scenario, wall_s=wall, window_start=window.start)
+    m = _metrics.compute(result, scenario, wall_s=wall, window_start=window.start,
+                         n_dwellings=int(meta["n_dwellings"]))
     m.update({"strategy": target, "period": period, "seed": int(seed), "warmup_days": warmup_days})
     if mpc_report is not None:  # the MPC's diagnostics over the window, and its model's fit
         m["mpc"], _ = _read_json_object(mpc_report)
