@@ -54,11 +54,21 @@ T_TOL = 0.01          # K, tank tops (measured: 2.9e-3 K over 24 h)
 #: K, a tank whose switching was shifted: one minute of charging is 2600 W x 60 s / 1.25 MJ/K
 T_TOL_SHIFTED = 0.25
 V_TRIP_LOW = 246.0    # V: the winter window's highest voltages are 246-250 V
+#: Cases whose closed loops part for good at their first market clearing that differs: a
+#: one-sample shift of a tank crossing T_min leaves one minute more charging in that tank for
+#: the rest of the run (the MPC ends the charging at its next plan, not at a temperature), the
+#: mean top temperature theta_0 of every later plan differs by mK, and a clearing whose power
+#: lies that near a step of the bid curve runs one heat pump more or less for 15 min.  Their
+#: closed loops are compared up to that clearing; test_mpc_decides_alike_on_replayed_commands
+#: compares the MPC's decisions on the two plants over the whole window.
+CLOSED_LOOP_PARTS = ("market_mpc",)
+MPC_PERIOD_S = 900.0
 N = interface.N_DWELLINGS
 
 CASES = {
     "reference": ("reference", {}, {}),
-    "market_mpc": ("market_mpc", None, {}),     # settings: the scenario folder
+    # settings: the scenario folder and the model identified on the C plant (as run and sweep do)
+    "market_mpc": ("market_mpc", None, {}),
     "reference_trips": ("reference", {}, {"V_trip": V_TRIP_LOW}),
     "clock_dhw": ("clock_dhw", {"delta_T": 5}, {}),
     "vgrid_var_trips": ("vgrid_var", {"delta_T": 5, "V_lim": V_TRIP_LOW - 2.0}, {"V_trip": V_TRIP_LOW}),
@@ -96,6 +106,19 @@ def scenario(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
+def mpc_settings(scenario):
+    """MarketMPC's settings on both plants: the perfect predictions and the model that
+    pyctrl.neighborhood.identification fits on a C plant run before the window, the one fit
+    that run_case gives the MPC on either plant (cached in the scenario folder, where the
+    sweep test's runs find it)."""
+    from pyctrl.neighborhood.identification import identify_plant
+
+    scen, _ = scenario
+    fit = identify_plant("winter", 0, None, cache_dir=scen / "identification")
+    return {"scenario": str(scen), **fit.settings()}
+
+
+@pytest.fixture(scope="module")
 def exe(omc):
     from pyctrl.neighborhood import modelica_plant
 
@@ -113,13 +136,13 @@ def c_plant(scen, meta, target, settings, stop, params):
 
 
 @pytest.fixture(scope="module", params=list(CASES))
-def case(request, exe, sim, scenario, tmp_path_factory):
+def case(request, exe, sim, scenario, mpc_settings, tmp_path_factory):
     from pyctrl.neighborhood import modelica_plant
 
     scen, meta = scenario
     target, settings, params = CASES[request.param]
     if settings is None:
-        settings = {"scenario": str(scen)}
+        settings = dict(mpc_settings)
     stop = meta["start"] + WINDOW_H * 3600.0
     work = tmp_path_factory.mktemp(request.param)
     keep = modelica_plant.result_names() + [f"con.u[{i}]" for i in range(1, interface.n_measurements() + 1)]
@@ -154,6 +177,18 @@ def shifted_switchings(y_m, y_c):
     return shifted
 
 
+def compared_rows(case):
+    """The rows where the two closed loops are compared: all, but for CLOSED_LOOP_PARTS those
+    before the first plan (a 900 s boundary) at which the commands differ."""
+    t, n = case["c"]["time"], len(case["c"]["time"])
+    if case["name"] not in CLOSED_LOOP_PARTS:
+        return n
+    differ = np.any(block(case["m"], "dhw_cmd") != block(case["c"], "dhw_cmd"), axis=1)
+    at_plan = np.isclose((t - t[0]) % MPC_PERIOD_S, 0.0)
+    first = np.flatnonzero(differ & at_plan)
+    return int(first[0]) if first.size else n
+
+
 def test_same_samples(case):
     t_m, t_c = case["m"]["time"], case["c"]["time"]
     assert len(t_c) == int(WINDOW_H * 60) + 1
@@ -162,6 +197,13 @@ def test_same_samples(case):
 
 def test_commands_identical_but_for_counted_one_sample_shifts(case, record_property):
     y_m, y_c = block(case["m"], "dhw_cmd"), block(case["c"], "dhw_cmd")
+    rows = compared_rows(case)
+    if rows < len(y_c):
+        t = case["c"]["time"]
+        print(f"{case['name']}: the closed loops part at the clearing at {(t[rows] - t[0]) / 3600:.2f} h; "
+              f"{int(np.sum(y_m != y_c))} of {y_c.size} samples differ over the window, "
+              f"{int(np.sum(y_m[:rows] != y_c[:rows]))} before it")
+        y_m, y_c = y_m[:rows], y_c[:rows]
     total = sum(len(switchings(y_c[:, k])) for k in range(N))
     # A controller that never switches would pass trivially.
     assert total >= N, f"{case['name']}: only {total} switchings in {WINDOW_H:g} h"
@@ -201,8 +243,9 @@ def test_metrics_within_one_percent(case):
 def test_tank_temperatures_close(case):
     """T_top agrees to T_TOL in the dwellings whose switchings all fell on the same samples;
     where one was shifted, to T_TOL_SHIFTED (a minute more or less of charging)."""
-    y_m, y_c = block(case["m"], "dhw_cmd"), block(case["c"], "dhw_cmd")
-    d = np.max(np.abs(block(case["m"], "T_top") - block(case["c"], "T_top")), axis=0)
+    rows = compared_rows(case)
+    y_m, y_c = block(case["m"], "dhw_cmd")[:rows], block(case["c"], "dhw_cmd")[:rows]
+    d = np.max(np.abs(block(case["m"], "T_top")[:rows] - block(case["c"], "T_top")[:rows]), axis=0)
     shifted = np.array([shifted_switchings(y_m[:, k], y_c[:, k]) != 0 for k in range(N)])
     same = float(np.max(d[~shifted])) if (~shifted).any() else 0.0
     print(f"{case['name']}: max |dT_top| = {same:.2e} K ({int(shifted.sum())} dwellings with a shifted "
@@ -229,6 +272,75 @@ def test_measurements_are_the_interface(case):
     # each row: time, T_out, then one block of N per quantity
     assert np.allclose(u[steady], named[steady], rtol=1e-12, atol=1e-9), \
         [names[j] for j in np.flatnonzero(~np.all(np.isclose(u[steady], named[steady]), axis=0))][:8]
+
+
+#: a marginal clearing, at most this fraction of the plans (none at 1e-8, see the README)
+MAX_CLEARINGS = 0.05
+
+
+@pytest.fixture(scope="module")
+def shadow(exe, sim, scenario, mpc_settings, tmp_path_factory):
+    """MarketMPC's decisions on both plants under one command history.
+
+    The C plant runs its closed loop; then each plant is driven by those recorded commands
+    (tests/fixtures/nbh_shadow.py) while a MarketMPC of the same settings runs in the shadow
+    on that plant's measurements.  On the C plant the shadow must decide as the closed loop
+    did (the replay is faithful); on the Modelica plant it shows where the plants' mK
+    differences change a decision, without the change feeding back into the plant."""
+    from pyctrl.neighborhood import modelica_plant
+
+    scen, meta = scenario
+    stop = meta["start"] + WINDOW_H * 3600.0
+    work = tmp_path_factory.mktemp("shadow")
+    closed = c_plant(scen, meta, "market_mpc", mpc_settings, stop, {})
+    np.savez(work / "commands.npz", time=closed["time"], dhw_cmd=block(closed, "dhw_cmd"))
+
+    def settings(name):
+        return {"commands": str(work / "commands.npz"), "mpc": mpc_settings, "log": str(work / f"{name}.npz")}
+
+    c_replay = c_plant(scen, meta, "nbh_shadow:ShadowMPC", settings("c"), stop, {})
+    m_replay, stats = modelica_plant.simulate(exe, scen, "nbh_shadow:ShadowMPC", settings("m"), meta["start"], stop,
+                                              work / "omc", rtol=RTOL)
+    own = {k: np.load(work / f"{k}.npz")["own"] for k in ("c", "m")}
+    return {"closed": closed, "c": c_replay, "m": m_replay, "own": own, "stats": stats}
+
+
+def test_mpc_decides_alike_on_replayed_commands(shadow):
+    """Under the same command history the MPC decides alike on both plants at every sample,
+    but for counted one-sample shifts of a tank's crossing and counted marginal clearings (one
+    or two heat pumps of one plan, for at most that plan's period), and the plants' tanks agree
+    to T_TOL."""
+    closed = block(shadow["closed"], "dhw_cmd")
+    t = shadow["closed"]["time"]
+    assert np.array_equal(shadow["own"]["c"], closed), "the replay on the C plant is not its closed loop"
+    assert np.array_equal(block(shadow["m"], "dhw_cmd"), closed)
+    own = shadow["own"]["m"]
+    at_plan = np.isclose((t - t[0]) % MPC_PERIOD_S, 0.0)
+    period = int(round(MPC_PERIOD_S / 60.0))
+    shifts, clearings, bad = 0, {}, []
+    for k in range(N):
+        idx = np.flatnonzero(own[:, k] != closed[:, k])
+        for r in np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1) if idx.size else []:
+            if len(r) == 1 and not at_plan[r[0]]:
+                shifts += 1
+            elif at_plan[r[0]] and len(r) <= period:
+                clearings.setdefault(int(r[0]), []).append(k + 1)
+            else:
+                bad.append(f"dwelling {k + 1}: {len(r)} samples from t={(t[r[0]] - t[0]) / 3600:.2f} h")
+    wide = {i: ks for i, ks in clearings.items() if len(ks) > 2}
+    switchings_c = sum(len(switchings(closed[:, k])) for k in range(N))
+    plans = int(at_plan.sum())
+    dT = float(np.max(np.abs(block(shadow["m"], "T_top") - block(shadow["c"], "T_top"))))
+    print(f"MPC on replayed commands, {WINDOW_H:g} h: {int(np.sum(own == closed))} of {own.size} decisions alike, "
+          f"{shifts} one-sample shifts, {len(clearings)} marginal clearings of {plans} plans "
+          f"({sum(map(len, clearings.values()))} heat pumps: "
+          + ", ".join(f"{(t[i] - t[0]) / 3600:.2f} h {ks}" for i, ks in sorted(clearings.items())[:8])
+          + f"); max |dT_top| {dT:.2e} K; omc {shadow['stats']['wall_s']:.1f} s wall")
+    assert not bad, "the MPC decides otherwise beyond a shift or a clearing: " + "; ".join(bad[:5])
+    assert not wide, f"clearings that differ by more than two heat pumps: {wide}"
+    assert shifts <= MAX_SHIFTED * switchings_c
+    assert len(clearings) <= MAX_CLEARINGS * plans
+    assert dT <= T_TOL
 
 
 def describe(sim):
@@ -306,3 +418,82 @@ def test_run_case_writes_the_c_plants_files(exe, scenario, tmp_path):
     c_key = run.run_key(run.run_identity("reference", None, "winter", 0, None, False, 1e-6, 60.0, 0))
     assert record["key"] != c_key
     assert set(run.NUMERIC_METRICS) <= set(metrics) and metrics == m
+
+
+#: h of the winter window the sweep test runs (from midnight, tanks at 55 degC: the MPC first charges
+#: at 10.5 h, the reference after the morning draws)
+SWEEP_HOURS = 12.0
+#: metrics that are not a function of the run (its wall time)
+NOT_OF_THE_RUN = ("wall_s",)
+
+
+def _sweep_scenarios(out, scenario):
+    """OUT/scenarios/<slug> of the sweep's winter scenario (warm-up 0) as a link to the module's
+    scenario folder: the sweep reuses a matching one, and writing it again takes minutes."""
+    from pyctrl.neighborhood import run
+
+    scen, _ = scenario
+    root = out / "scenarios"
+    root.mkdir(parents=True)
+    (root / run._slug(run.scenario_period("winter", 0), 0, None)).symlink_to(scen, target_is_directory=True)
+
+
+def test_sweep_runs_on_the_modelica_plant(exe, scenario, tmp_path):
+    """sweep --plant modelica: every run goes through modelica_plant.run_case (run.json and the
+    key say plant modelica, never a C plant's key), the summary rows are those runs' metrics and
+    equal a direct run of the same case, and a second sweep reuses them."""
+    from pyctrl.neighborhood import modelica_plant, run, sweep
+
+    out = tmp_path / "sweep"
+    _sweep_scenarios(out, scenario)
+    cases = sweep.select_cases("reference,mpc12", ks=[0])
+    assert [c.label for c in cases] == ["Reference", "MPC12 k=0"]
+    rows = sweep.execute(cases, ["winter"], out, plant="modelica", warmup_days=0, window_hours=SWEEP_HOURS,
+                         workers=2, progress=False)
+    assert [r["status"] for r in rows] == ["ok", "ok"], [r["status"] for r in rows]
+    runs = {}
+    for case, r in zip(cases, rows):
+        why, record, metrics = run.check_run(r["dir"], r["key"])
+        assert why == "", why
+        assert r["plant"] == record["plant"] == record["identity"]["plant"] == metrics["plant"] == "modelica"
+        assert record["model"] == modelica_plant.MODEL and Path(record["executable"]) == exe
+        assert record["stop_time"] == record["window_start_time"] + SWEEP_HOURS * 3600.0
+        c_key = run.run_key(sweep.run_identity(case, "winter", 0, None, "c", 0))
+        assert r["key"] != c_key
+        for k in sweep.METRIC_KEYS:
+            assert r[k] == metrics[k], k
+        runs[case.label] = (record, metrics)
+    # the MPC ran with the C plant's identified model and wrote its diagnostics
+    record, metrics = runs["MPC12 k=0"]
+    assert record["identification"]["source"] == "identified"
+    assert metrics["mpc"]["model"]["source"] == "given" and metrics["mpc"]["plans"] == SWEEP_HOURS * 4 + 1  # the last sample plans too
+    # two strategies, two different runs
+    y_ref = block(run.load_timeseries(rows[0]["dir"]), "dhw_cmd")
+    y_mpc = block(run.load_timeseries(rows[1]["dir"]), "dhw_cmd")
+    assert y_ref.any() and y_mpc.any() and not np.array_equal(y_ref, y_mpc)
+
+    sweep.write_summary(rows, out)
+    with open(out / "summary.csv", newline="") as f:
+        import csv
+        summary = list(csv.DictReader(f))
+    assert [s["plant"] for s in summary] == ["modelica", "modelica"]
+    assert [s["key"] for s in summary] == [r["key"] for r in rows]
+
+    # a direct run of the MPC case (what `pyctrl neighborhood run --plant modelica` calls)
+    case = cases[1]
+    scen, meta = scenario
+    direct = modelica_plant.run_case(case.target, case.settings, "winter", tmp_path / "direct", seed=0,
+                                     scenario_dir=scen, warmup_days=0, stop_time=meta["start"] + SWEEP_HOURS * 3600.0)
+    d_record = json.loads((tmp_path / "direct" / "run.json").read_text())
+    assert d_record["key"] == rows[1]["key"]
+    for k in sweep.METRIC_KEYS:
+        if k not in NOT_OF_THE_RUN:
+            assert direct[k] == metrics[k], (k, direct[k], metrics[k])
+    assert direct["mpc"]["commands_sha256"] == metrics["mpc"]["commands_sha256"]
+
+    # resumed: nothing run again
+    again = sweep.execute(cases, ["winter"], out, plant="modelica", warmup_days=0, window_hours=SWEEP_HOURS,
+                          workers=2, progress=False)
+    assert [(r["key"], r["status"], r["note"]) for r in again] == [(r["key"], "ok", "") for r in rows]
+    # the C plant's sweep of the same cases in the same folder would not take these runs
+    assert sweep.completed_row(cases[0], "winter", out, plant="c", warmup_days=0) is None

@@ -91,8 +91,7 @@ SOURCES = ("package.mo", "package.order", "Controller.mo", "exchange.mo", "Block
            "Examples/package.mo", "Examples/Neighbourhood", "Resources/Include")
 
 
-def _sources_key(package, omc):
-    h = hashlib.sha256()
+def _hash_sources(h, package):
     files = []
     for name in SOURCES:
         p = Path(package) / name
@@ -101,6 +100,17 @@ def _sources_key(package, omc):
         if p.is_file():
             h.update(str(p.relative_to(package)).encode())
             h.update(p.read_bytes())
+    return h
+
+
+def sources_sha256():
+    """SHA-256 of the Modelica sources CaseStudy is compiled from (:data:`SOURCES`): part of a
+    run's identity, so that a changed model never reuses an earlier model's result."""
+    return _hash_sources(hashlib.sha256(), package_dir()).hexdigest()
+
+
+def _sources_key(package, omc):
+    h = _hash_sources(hashlib.sha256(), package)
     h.update(str(omc).encode())
     try:
         h.update(subprocess.run([str(omc), "--version"], capture_output=True, text=True, timeout=60).stdout.encode())
@@ -321,13 +331,15 @@ def check_supported(target, sample_period=SAMPLE_PERIOD_S, strategy=None):
 def run_identity(target, settings, period, seed=0, weather=None, rtol=1e-6, sample_period=SAMPLE_PERIOD_S,
                  warmup_days=None, stop_time=None):
     """:func:`pyctrl.neighborhood.run.run_identity` of a run on this plant: the Python target
-    (never the native one), ``"plant": "modelica"``, and ``"stop_time"`` when the run ends
-    before the period does, so that no key of it equals a C plant's or a whole run's."""
+    (never the native one), ``"plant": "modelica"``, the model's :func:`sources_sha256`, and
+    ``"stop_time"`` when the run ends before the period does, so that no key of it equals a C
+    plant's, another model's or a whole run's."""
     from . import run as _run
 
     warmup_days = _run.DEFAULT_WARMUP_DAYS if warmup_days is None else warmup_days
     identity = _run.run_identity(target, settings, period, seed, weather, False, rtol, sample_period, warmup_days)
     identity["plant"] = "modelica"
+    identity["modelica_sources_sha256"] = sources_sha256()
     if stop_time is not None:
         identity["stop_time"] = float(stop_time)
     return identity
