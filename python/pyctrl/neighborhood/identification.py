@@ -91,6 +91,15 @@ def training_window(period, days=TRAIN_DAYS):
     return f"{d0.isoformat()}:{d1.isoformat()}"
 
 
+#: The per-dwelling measurements the fit reads (:func:`_blocks`), and the outdoor temperature.
+FIT_QUANTITIES = ("T_top", "T_bottom", "P_hp", "dhw_cmd")
+
+
+def training_columns(n):
+    """The result columns :func:`fit_result` needs from a training run of ``n`` dwellings."""
+    return [f"{q}[{k}]" for q in FIT_QUANTITIES for k in range(1, n + 1)] + ["T_out"]
+
+
 def _blocks(result, n):
     """Per-dwelling arrays (rows, n) of the measurement columns the fit needs."""
     def block(name):
@@ -99,7 +108,7 @@ def _blocks(result, n):
         except KeyError:
             raise SettingsError(f"identification: the training run has no column {name}[k]; "
                                 "the plant must report it") from None
-    return {q: block(q) for q in ("T_top", "T_bottom", "P_hp", "dhw_cmd")}
+    return {q: block(q) for q in FIT_QUANTITIES}
 
 
 def aggregate(result, n, step=STEP_S, skip_s=0.0):
@@ -222,9 +231,10 @@ def identify_plant(period, seed=0, weather=None, *, days=TRAIN_DAYS, draws=False
         scen = ensure_scenario(window, seed, root, weather)
         meta = read_scenario(scen).meta
         n = int(meta["n_dwellings"])
+        # Only the columns the fit reads (133 of the plant's 956): the result is copied whole.
         result = simulate("neighborhood", "native:dhw_reference", None, period=60.0,
                           start_time=meta["start"], stop_time=meta["stop"], rtol=rtol,
-                          params={"scenario": str(Path(scen).resolve())})
+                          params={"scenario": str(Path(scen).resolve())}, columns=training_columns(n))
         fit = fit_result(result, scen, n, draws=draws, kind=kind, burn_in_s=burn_in_s, training=window)
     if cache is not None:
         cache.parent.mkdir(parents=True, exist_ok=True)

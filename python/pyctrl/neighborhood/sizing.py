@@ -271,6 +271,16 @@ def _params():
     return {v["name"]: v.get("start") for v in describe(MODEL)["variables"] if v.get("causality") == "parameter"}
 
 
+#: Per-dwelling outputs :func:`run_window` reads ({} is the dwelling, 1..n), and the totals.
+_PER_DWELLING = ("P_hp[{}]", "Q_hp[{}]", "dhw_cmd[{}]", "T_zone[{}]", "T_mass[{}]", "T_slab[{}]", "E_draw[{}]",
+                 "E_tank_loss[{}]") + tuple(f"tank[{{}}].T[{i}]" for i in range(1, 11))
+_TOTALS = ("tank_energy_kwh", "hp_kwh")
+
+
+def _columns(n):
+    return [f.format(k) for k in range(1, n + 1) for f in _PER_DWELLING] + list(_TOTALS)
+
+
 def run_window(ctx, window, folder, rtol=RTOL):
     """Run the plant over one window; returns a dict of per-dwelling arrays over [start, stop):
     ``el_dhw``, ``el_fh`` (heat-pump kWh in each mode), ``q_dhw``, ``q_fh`` (its heat, kWh),
@@ -282,10 +292,14 @@ def run_window(ctx, window, folder, rtol=RTOL):
 
     n = ctx.n
     data = ctx.data(window.warm_start, window.stop, np.zeros(n))
-    write(Scenario(ctx.meta("sizing", window.warm_start, window.stop), column_names(n), data), folder)
+    # Only profiles.bin, the file the C plant reads: the text copy would cost about 0.5 s of CPU
+    # per window for no reader.
+    write(Scenario(ctx.meta("sizing", window.warm_start, window.stop), column_names(n), data), folder, csv=False)
     del data
+    # Only the columns read below (about 600 of the plant's 956): the result is copied once and
+    # sliced several times, and its size is what those cost.
     r = simulate(MODEL, CONTROLLER, None, period=STEP_S, start_time=window.warm_start, stop_time=window.stop,
-                 rtol=rtol, params={"scenario": str(folder)})
+                 rtol=rtol, params={"scenario": str(folder)}, columns=_columns(n))
     t = r.data[:, 0]
     tol = 1e-6 * STEP_S
     counted = (t >= window.start - tol) & (t < window.stop - tol)
