@@ -23,23 +23,36 @@ ratio 1.088 times the Carnot fraction's fall of 0.31 %/K above 50 degC, both fro
 csrc/models/neighborhood/heatpump.c); the extra standby loss of 33 tanks held 5 K hotter,
 33 x 1.6 W/K x 5 K = 0.26 kW, is small against it.  f = 0.10.
 
-Usage: python bench/mpc_weight_scan.py --output DIR [--weather FILE] [--seed 0] [--workers N]
-           [--weights 1e4,5e4,1.6e5,3e5,1e6] [--ks 0] [--figure docs/img/mpc_w_scan.png]
-Writes DIR/<period>/... (the sweep's run folders), DIR/reports/*.json (the controller's
-diagnostics of each run), DIR/w_scan.csv, and the figure.
+Usage: python bench/mpc_weight_scan.py --output DIR [--weather FILE] [--seeds 0-2] [--workers N]
+           [--weights 1e4,5e4,1.6e5,3e5,1e6] [--ks 0] [--periods winter,summer]
+           [--figure docs/img/mpc_w_scan.png]
+
+Every (W, k) case of MPC12 and MPC24 and the reference run on every seed through
+:func:`pyctrl.neighborhood.sweep.execute`, as the case study's sweep runs them: the run layer
+identifies the model and power map on each seed's own reference week (cached with the seed's
+scenarios, fitted once per seed and period) and records the fit in run.json, the controller's
+diagnostics in metrics.json.  The figure shows each case's net saving as the mean over the
+seeds with its 95 % t-interval (:func:`pyctrl.neighborhood.stats.t_interval`; with one seed,
+the value alone).  Writes DIR/seed<N>/<period>/... (the run folders; DIR/<period>/... for one
+seed), DIR/w_scan.csv (one row per seed and case, with the MPC diagnostics),
+DIR/w_scan_stats.csv (mean, half-width and n per case) and the figure.
 """
 import argparse
 import csv
-import json
+import os
+import resource
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 
-from pyctrl.neighborhood import sweep
-from pyctrl.neighborhood.identification import identify_plant
-from pyctrl.neighborhood.periods import parse_period
-from pyctrl.neighborhood.sweep import Case
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "python"))
+
+from pyctrl.errors import PyctrlError  # noqa: E402
+from pyctrl.neighborhood import stats, sweep  # noqa: E402
+from pyctrl.neighborhood.sweep import Case  # noqa: E402
 
 WEIGHTS = (1e4, 5e4, 1.6e5, 3e5, 1e6)
 F_EXTRA = 0.10
@@ -64,100 +77,146 @@ def _floats(text):
     return [float(x) for x in text.split(",") if x.strip()]
 
 
+def _cpu():
+    own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def cases_for(weights, ks):
+    """The reference and every (MPC12/MPC24, k, W) case; the model and power map are not in the
+    settings: the run layer fits them on each seed's plant (as in the case study's sweep)."""
+    cases = [Case("Reference", "Reference", None, "reference", {})]
+    for name, N in (("MPC12", 48), ("MPC24", 96)):
+        for k in ks:
+            for w in weights:
+                cases.append(Case(name, f"{name} k={k:g} W={w:g}", w, "market_mpc",
+                                  {"N": N, "T_max": 60.0 + k, "W": w}))
+    return cases
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--output", required=True)
-    ap.add_argument("--weather", default=None)
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--workers", type=int, default=None)
+    ap.add_argument("--weather", default=None, help="EPW or .mos file (default: the synthetic year)")
+    ap.add_argument("--seeds", default="0", help="seed list or ranges, e.g. 0-2 (default 0)")
+    ap.add_argument("--workers", type=int, default=None, help="worker processes (default one per core)")
     ap.add_argument("--weights", default=",".join(f"{w:g}" for w in WEIGHTS))
     ap.add_argument("--ks", default="0", help="upper comfort bounds 60 + k to scan (default 0)")
     ap.add_argument("--periods", default="winter,summer")
-    ap.add_argument("--figure", default=str(Path(__file__).resolve().parents[1] / "docs/img/mpc_w_scan.png"))
+    ap.add_argument("--figure", default=str(ROOT / "docs/img/mpc_w_scan.png"))
     a = ap.parse_args(argv)
+    try:
+        seeds = stats.parse_seeds(a.seeds)
+    except PyctrlError as e:
+        print(f"mpc_weight_scan: {e}", file=sys.stderr)
+        return 2
     out = Path(a.output)
     weights, ks = _floats(a.weights), _floats(a.ks)
     periods = [p.strip() for p in a.periods.split(",") if p.strip()]
     w_star = w_rule()
     print(f"W rule: f V^2 / R_eq = {F_EXTRA} x {V_NOM:g}^2 / {r_eq():.4f} ohm = {w_star:.3g} W "
-          f"(charge beyond comfort above {w_star / 2 / 1e3:.0f} kW of net export)")
+          f"(charge beyond comfort above {w_star / 2 / 1e3:.0f} kW of net export)", flush=True)
+    cases = cases_for(weights, ks)
+    t0, c0 = time.perf_counter(), _cpu()
+    try:
+        rows = sweep.execute(cases, periods, out, seeds=seeds, workers=a.workers, weather=a.weather,
+                             progress=False)
+    except sweep.SweepInterrupted as e:
+        print(f"mpc_weight_scan: stopped by {e}; finished runs kept in {out}", file=sys.stderr)
+        return 128 + e.signum
+    wall, cpu = time.perf_counter() - t0, _cpu() - c0
+    failed = [r for r in rows if r.get("status") != "ok"]
+    by_case = {c.label: c for c in cases}
     rows_all = []
-    for period in periods:
-        fit = identify_plant(period, a.seed, a.weather, cache_dir=out / "identification")
-        print(f"{period}: identified on {fit.training}: a={fit.a:.4g}, c={fit.c:.4g} K/W, R2={fit.r2:.3f}, "
-              f"residual {fit.resid_mean:+.4f} +- {fit.resid_std:.4f} K; power map R2={fit.p_r2:.3f}")
-        cases = [Case("Reference", "Reference", None, "reference", {})]
-        for name, N in (("MPC12", 48), ("MPC24", 96)):
-            for k in ks:
-                for w in weights:
-                    label = f"{name} k={k:g} W={w:g}"
-                    rep = out / "reports" / f"{period}_{name}_k{k:g}_W{w:g}.json"
-                    cases.append(Case(name, label, w, "market_mpc",
-                                      {**fit.settings(), "N": N, "T_max": 60.0 + k, "W": w,
-                                       "report": str(rep.resolve()),
-                                       # the evaluation window, after the run layer's warm-up
-                                       "report_from": parse_period(period).start}))
-        rows = sweep.execute(cases, [period], out / period, seed=a.seed, workers=a.workers,
-                             weather=a.weather)
-        sweep.add_coordinates(rows)
-        by_label = {r["label"]: r for r in rows}
-        for c in cases:
-            r = by_label.get(c.label, {})
-            if c.target != "market_mpc":
-                continue
-            rep = Path(c.settings["report"])
-            diag = json.loads(rep.read_text()) if rep.is_file() else {}
-            net = None if r.get("x") is None else r["y"] - r["x"]
-            rows_all.append({"period": period, "mpc": c.strategy, "k": c.settings["T_max"] - 60.0,
-                             "W": c.settings["W"], "x": r.get("x"), "y": r.get("y"), "net_saving": net,
-                             "dhw_cold_draws": r.get("dhw_cold_draws"),
-                             **{key: diag.get(key) for key in
-                                ("fallbacks", "upper_bound_plans", "theta_pred_max_c", "bias_mean_k",
-                                 "delivered_over_cleared", "qp_iterations_max", "commands_sha256")}})
+    for r in rows:
+        c = by_case.get(r["label"])
+        if c is None or c.target != "market_mpc":
+            continue
+        net = None if r.get("x") is None else r["y"] - r["x"]
+        rows_all.append({"period": r["period"], "seed": r.get("seed"), "mpc": c.strategy,
+                         "k": c.settings["T_max"] - 60.0, "W": c.settings["W"], "x": r.get("x"), "y": r.get("y"),
+                         "net_saving": net, "dhw_cold_draws": r.get("dhw_cold_draws"),
+                         **{key: r.get(f"mpc_{key}") for key in
+                            ("fallbacks", "upper_bound_plans", "theta_pred_max_c", "bias_mean_k",
+                             "delivered_over_cleared", "qp_iterations_max", "commands_sha256")}})
+    if not rows_all:
+        print("mpc_weight_scan: no MPC run finished", file=sys.stderr)
+        return 1
+    out.mkdir(parents=True, exist_ok=True)
     with (out / "w_scan.csv").open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows_all[0]))
         w.writeheader()
         w.writerows(rows_all)
+    summary = summarise(rows_all)
+    with (out / "w_scan_stats.csv").open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(summary[0]))
+        w.writeheader()
+        w.writerows(summary)
+
     def fmt(v, spec):
         return "n/a" if v is None else format(v, spec)
 
+    for e in summary:
+        print(f"{e['period']:6s} {e['mpc']} k={e['k']:g} W={e['W']:8.3g}: net saving "
+              f"{fmt(None if e['net_mean'] is None else 100 * e['net_mean'], '+.2f')} "
+              f"± {fmt(None if e['net_half'] is None else 100 * e['net_half'], '.2f')} % (n={e['n']}), "
+              f"cold draws {fmt(e['cold_draws_mean'], '.1f')}, upper bound binds in "
+              f"{fmt(e['upper_bound_plans_max'], 'd')} plans at most, fallbacks {fmt(e['fallbacks_max'], 'd')}")
+    plot(summary, w_star, a.figure, len(seeds))
+    print(f"{len(rows)} runs ({len(failed)} failed) in {wall:.0f} s wall, {cpu:.0f} s CPU on {os.cpu_count()} cores; "
+          f"wrote {out / 'w_scan.csv'}, {out / 'w_scan_stats.csv'} and {a.figure}")
+    return 1 if failed else 0
+
+
+def summarise(rows_all):
+    """One entry per (period, mpc, k, W): the net saving's mean and 95 % half-width over seeds."""
+    groups = {}
     for r in rows_all:
-        net = "n/a" if r["net_saving"] is None else f"{100 * r['net_saving']:+.2f} %"
-        print(f"{r['period']:6s} {r['mpc']} k={r['k']:g} W={r['W']:8.3g}: net saving {net}, "
-              f"upper bound binds in {fmt(r['upper_bound_plans'], 'd')} plans, max predicted "
-              f"{fmt(r['theta_pred_max_c'], '.2f')} degC, fallbacks {fmt(r['fallbacks'], 'd')}, "
-              f"bias {fmt(r['bias_mean_k'], '+.4f')} K, delivered/cleared "
-              f"{fmt(r['delivered_over_cleared'], '.3f')}, cold draws {r['dhw_cold_draws']}")
-    plot(rows_all, w_star, a.figure)
-    print(f"wrote {out / 'w_scan.csv'} and {a.figure}")
-    return 0
+        groups.setdefault((r["period"], r["mpc"], r["k"], r["W"]), []).append(r)
+    out = []
+    for (period, mpc, k, w), rs in sorted(groups.items(), key=lambda kv: (_period_rank(kv[0][0]), *kv[0][1:])):
+        mean, half, n = stats.t_interval([r["net_saving"] for r in rs])
+        cold, _, _ = stats.t_interval([r["dhw_cold_draws"] for r in rs])
+        ub = [r["upper_bound_plans"] for r in rs if r["upper_bound_plans"] is not None]
+        fb = [r["fallbacks"] for r in rs if r["fallbacks"] is not None]
+        out.append({"period": period, "mpc": mpc, "k": k, "W": w, "n": n, "net_mean": mean, "net_half": half,
+                    "cold_draws_mean": cold, "upper_bound_plans_max": max(ub) if ub else None,
+                    "fallbacks_max": max(fb) if fb else None,
+                    "seeds": " ".join(str(r["seed"]) for r in rs if r["net_saving"] is not None)})
+    return out
 
 
-def plot(rows, w_star, path):
+def _period_rank(p):
+    return ("winter", "summer").index(p) if p in ("winter", "summer") else 9
+
+
+def plot(summary, w_star, path, n_seeds):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    periods = sorted({r["period"] for r in rows}, key=lambda p: ("winter", "summer").index(p)
-                     if p in ("winter", "summer") else 9)
-    fig, axes = plt.subplots(1, len(periods), figsize=(5.2 * len(periods), 3.8), squeeze=False)
+    periods = sorted({e["period"] for e in summary}, key=_period_rank)
+    fig, axes = plt.subplots(1, len(periods), figsize=(5.2 * len(periods), 3.9), squeeze=False)
     for ax, period in zip(axes[0], periods):
-        for (mpc, k), style in (((m, k), None) for m in ("MPC12", "MPC24")
-                                for k in sorted({r["k"] for r in rows})):
-            pts = sorted((r["W"], 100 * r["net_saving"]) for r in rows
-                         if r["period"] == period and r["mpc"] == mpc and r["k"] == k
-                         and r["net_saving"] is not None)
-            if not pts:
-                continue
-            ws, ns = zip(*pts)
-            ax.plot(ws, ns, "o-" if k == 0 else "s--", color="tab:blue" if mpc == "MPC12" else "tab:red",
-                    label=f"{mpc} k={k:g}")
+        for mpc in ("MPC12", "MPC24"):
+            for k in sorted({e["k"] for e in summary}):
+                pts = sorted((e["W"], 100 * e["net_mean"], 100 * (e["net_half"] or 0.0)) for e in summary
+                             if e["period"] == period and e["mpc"] == mpc and e["k"] == k
+                             and e["net_mean"] is not None)
+                if not pts:
+                    continue
+                ws, ns, hs = zip(*pts)
+                # MPC12 a little left of MPC24 so that the intervals do not hide each other.
+                shift = 0.94 if mpc == "MPC12" else 1.06
+                ax.errorbar([w * shift for w in ws], ns, yerr=hs if n_seeds > 1 else None,
+                            fmt="o-" if k == 0 else "s--", capsize=3,
+                            color="tab:blue" if mpc == "MPC12" else "tab:red", label=f"{mpc} k={k:g}")
         ax.axhline(0.0, color="black", lw=0.8)
         ax.axvline(w_star, color="grey", ls=":", label=f"rule W = {w_star:.2g} W")
         ax.set_xscale("log")
         ax.set_xlabel("W (W)")
         ax.set_ylabel("net saving y - x (% of the reference's use)")
-        ax.set_title(period)
+        ax.set_title(f"{period}: mean of {n_seeds} seeds" + (", 95 % t-interval" if n_seeds > 1 else ""))
         ax.legend(fontsize=8)
     fig.tight_layout()
     Path(path).parent.mkdir(parents=True, exist_ok=True)

@@ -3,15 +3,32 @@
 
     python bench/seed_sweep.py --output DIR [--seeds 0-9] [--weathers synthetic,FILE.mos]
                                [--periods winter,summer] [--delta-ts 2,4,6,8,10] [--ks 0,2,4,6,8]
-                               [--workers N] [--docs]
+                               [--strategies FAMILIES] [--only LABELS] [--workers N] [--docs]
 
-For each weather set it runs ``pyctrl neighborhood sweep --seeds ...`` (the same
-:func:`pyctrl.neighborhood.sweep.execute`: runs are keyed and reused, so a second call only
-does what is missing) into DIR/<weather>/, and writes there summary.csv (every run), stats.md /
-stats.csv (each strategy's mean and 95 % t-interval over seeds, identical runs merged),
-claims.csv (the paper's claims on paired differences) and loss_benefit_<period>.png.
-DIR/bench.json holds the wall and CPU time of each weather set and of the whole (the CPU
-time of the runs is their child processes').
+The 10-seed benchmark of the README is ``python bench/seed_sweep.py --output DIR --workers 2``
+(21 strategies x 2 periods x 10 seeds x 2 weather sets = 840 runs); ``--seeds 0-2 --only
+"Reference,MPC24 k=0"`` and the like run a part of it.  Runs are keyed and reused, so a second
+call with the same DIR only does what is missing (and its times then cover only that).
+
+In two timed phases:
+
+1. **prepare**, every weather set at once: each seed's scenarios (both periods, spanning the
+   4-day warm-up), the PV sizing they need (the plant's yearly use, cached per seed and weather
+   content in ~/.cache/pyctrl/sizing or $PYCTRL_CACHE_DIR/sizing; a changed plant library or
+   profile generator changes its key, and then the sizing is computed again) and the MPC's
+   identification (a 7-day reference run and the LM fit per seed and period, cached with the
+   scenarios): one job per (weather set, seed) in one pool of ``--workers`` processes;
+2. **runs**, each weather set in turn: ``pyctrl neighborhood sweep --seeds ...`` (the same
+   :func:`pyctrl.neighborhood.sweep.execute`), which finds the scenarios and fits ready, into
+   DIR/<weather>/: one process per run, ``--workers`` at a time, the longest (the MPC's) first.
+
+For each weather set it then writes summary.csv (every run), stats.md / stats.csv (each strategy's mean and
+95 % t-interval over seeds, identical runs merged), claims.csv (the paper's claims on paired
+differences) and loss_benefit_<period>.png.  DIR/bench.json holds the wall and CPU time (user + system,
+this process and its children) of the whole, of the prepare phase and of each set's runs, and
+per set and strategy family the number of runs and the sum of their simulation wall times (the
+plant with the controller in its exchange, metrics.json's wall_s); the totals are printed at
+the end.  ``python bench/sweep_run_split.py`` splits one run of each strategy further.
 
 ``--docs`` also writes docs/case_study_<weather>.md (synthetic, uccle) and the plots into
 docs/img/loss_benefit_<period>[_uccle].png, the files the README's case-study section shows.
@@ -84,12 +101,72 @@ def _results_markdown(tables, seeds):
     return "\n".join(lines) + "\n"
 
 
+def _prepare_job(job):
+    seed, periods, root, weather, identify = job
+    from pyctrl.neighborhood import sweep
+
+    sweep._prepare_seed(seed, periods, root, weather, identify)
+    return job
+
+
+def _prepare(cases, periods, seeds, sets, workers):
+    """The prepare phase of every weather set at once, as :func:`sweep.execute` would do it
+    before its runs (the same folders and caches, so that execute then finds everything made):
+    one job per (weather set, seed), ``workers`` processes, so that the two sets share one
+    pool and one barrier instead of two.  ``sets``: [(folder, weather)].  Returns "N scenarios,
+    M fits"."""
+    import concurrent.futures as cf
+    import contextlib
+    import multiprocessing as mp
+
+    from pyctrl.neighborhood import run as nbh_run, sweep
+
+    identify = [p for p in periods if any(nbh_run.identifies(c.target) for c in cases)]
+    jobs = []
+    for folder, weather in sets:
+        sweep.check_output_dir(folder)
+        wanted = None if weather == "synthetic" else str(Path(weather).resolve())
+        jobs += [(s, list(periods), str(folder.resolve() / "scenarios"), wanted, identify) for s in seeds]
+    with contextlib.ExitStack() as locks:
+        for folder, _ in sets:
+            locks.enter_context(sweep.hold(folder.resolve()))
+        n = min(workers or os.cpu_count() or 1, len(jobs))
+        if n <= 1:
+            for job in jobs:
+                _prepare_job(job)
+        else:
+            ex = cf.ProcessPoolExecutor(max_workers=n, mp_context=mp.get_context("fork"))
+            try:
+                for f in cf.as_completed([ex.submit(_prepare_job, job) for job in jobs]):
+                    f.result()
+            except BaseException:
+                for proc in list((getattr(ex, "_processes", None) or {}).values()):  # none outlives a stop
+                    with contextlib.suppress(Exception):
+                        proc.kill()
+                ex.shutdown(wait=False, cancel_futures=True)
+                raise
+            ex.shutdown()
+    return f"{len(jobs) * len(periods)} scenarios, {len(jobs) * len(identify)} fits"
+
+
+def _families(rows):
+    """Per strategy family: runs and the sum of their simulation wall times (s)."""
+    fam = {}
+    for r in rows:
+        f = fam.setdefault(r.get("strategy", "?"), {"runs": 0, "ok": 0, "simulate_wall_s": 0.0})
+        f["runs"] += 1
+        if r.get("status") == "ok" and isinstance(r.get("wall_s"), (int, float)):
+            f["ok"] += 1
+            f["simulate_wall_s"] += float(r["wall_s"])
+    return fam
+
+
 def main(argv=None):
     from pyctrl.errors import PyctrlError
     from pyctrl.neighborhood import plots, stats, sweep
     from pyctrl.neighborhood.run import DEFAULT_WARMUP_DAYS
 
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--output", "-o", required=True, metavar="DIR")
     ap.add_argument("--seeds", default="0-9", help="seed list or ranges (default 0-9)")
     ap.add_argument("--weathers", default=None,
@@ -136,6 +213,16 @@ def main(argv=None):
     t_all, cpu_all = time.perf_counter(), _cpu_children() + _cpu_self()
     status = 0
     tables = {}
+    print(f"seed_sweep: preparing {len(kept)} weather set(s) x {len(seeds)} seeds x {len(periods)} periods "
+          "(scenarios, PV sizing, MPC identification)", flush=True)
+    try:
+        prep = _prepare(cases, periods, seeds, [(out / _name(w), w) for w in kept], args.workers)
+    except KeyboardInterrupt:
+        print("seed_sweep: stopped while preparing", file=sys.stderr)
+        return 130
+    t_prep, c_prep = time.perf_counter() - t_all, _cpu_children() + _cpu_self() - cpu_all
+    report["prepare"] = {"wall_s": t_prep, "cpu_s": c_prep, "what": prep}
+    print(f"seed_sweep: prepared {prep} in {t_prep:.0f} s wall, {c_prep:.0f} s CPU", flush=True)
     for w in kept:
         name = _name(w)
         folder = out / name
@@ -157,7 +244,7 @@ def main(argv=None):
         failed = [r for r in rows if r.get("status") != "ok"]
         status = status or (1 if failed else 0)
         report["sets"][name] = {"weather": w, "runs": len(rows), "failed": len(failed), "wall_s": wall,
-                                "cpu_s": cpu}
+                                "cpu_s": cpu, "families": _families(rows)}
         print(f"seed_sweep: {name}: {len(rows)} runs ({len(failed)} failed) in {wall:.0f} s wall, {cpu:.0f} s CPU",
               flush=True)
         if args.docs:
@@ -169,8 +256,8 @@ def main(argv=None):
             head = (f"# Case study over {len(seeds)} seeds, {name} weather\n\n"
                     f"Made by `python bench/seed_sweep.py --seeds {args.seeds} --weathers {w if name == 'synthetic' else Path(w).name}"
                     f" --delta-ts {args.delta_ts} --ks {args.ks}" + (f" --only '{args.only}'" if args.only else "")
-                    + f"` ({len(rows)} runs, {len(failed)} failed, "
-                    f"{wall:.0f} s wall on {os.cpu_count()} cores). Every run: {DEFAULT_WARMUP_DAYS} days of warm-up under the same "
+                    + f"` ({len(rows)} runs, {len(failed)} failed, {wall:.0f} s wall for the runs on "
+                    f"{os.cpu_count()} cores after {t_prep:.0f} s preparing every set). Every run: {DEFAULT_WARMUP_DAYS} days of warm-up under the same "
                     "strategy, then the 3-day window; x is the use corrected for the stored-heat change "
                     "(README), PV sized on each seed's own plant.\n\n")
             (ROOT / "docs" / f"case_study_{name}.md").write_text(head + (folder / "stats.md").read_text())
@@ -178,9 +265,11 @@ def main(argv=None):
         (out / "results.md").write_text(_results_markdown(tables, seeds))
     report["wall_s"] = time.perf_counter() - t_all
     report["cpu_s"] = _cpu_children() + _cpu_self() - cpu_all
+    report["runs"] = {k: sum(st[k] for st in report["sets"].values()) for k in ("wall_s", "cpu_s")}
     (out / "bench.json").write_text(json.dumps(report, indent=2))
     print(f"seed_sweep: all sets in {report['wall_s']:.0f} s wall ({report['wall_s'] / 60:.1f} min), "
-          f"{report['cpu_s']:.0f} s CPU; {out / 'bench.json'}")
+          f"{report['cpu_s']:.0f} s CPU: prepare {t_prep:.0f} s wall / {c_prep:.0f} s CPU, runs (and statistics) "
+          f"{report['runs']['wall_s']:.0f} s / {report['runs']['cpu_s']:.0f} s; {out / 'bench.json'}")
     return status
 
 
