@@ -25,7 +25,7 @@ START = 5097600.0  # 2011-03-01 (day 59)
 def two_days(tmp_path_factory):
     """A two-day scenario folder with both files (profiles.bin and profiles.csv)."""
     d = tmp_path_factory.mktemp("long") / "scen"
-    s = nbh_scenario.write_scenario(d, "2011-03-01:2011-03-03", seed=3)
+    s = nbh_scenario.write_scenario(d, "2011-03-01:2011-03-03", seed=5)
     assert (d / "profiles.bin").is_file() and (d / "profiles.csv").is_file()
     return d, s
 
@@ -52,7 +52,7 @@ def test_the_plant_reads_the_binary_file_as_it_reads_the_csv(two_days, tmp_path)
 
 def test_the_written_scenario_reads_back_as_generated(two_days):
     d, written = two_days
-    again = nbh_scenario.generate("2011-03-01:2011-03-03", seed=3)
+    again = nbh_scenario.generate("2011-03-01:2011-03-03", seed=5)
     back = nbh_scenario.read_scenario(d)
     assert back.names == again.names == written.names == nbh_scenario.column_names()
     np.testing.assert_array_equal(np.asarray(back.data), again.data)
@@ -65,9 +65,9 @@ def test_the_written_scenario_reads_back_as_generated(two_days):
 
 def test_a_long_period_is_rendered_in_chunks_that_match_on_disk_and_in_memory(tmp_path):
     period = "2011-02-01:2011-03-15"  # 42 days: two chunks of CHUNK_DAYS (31) from its start
-    written = nbh_scenario.write_scenario(tmp_path / "s", period, seed=1)
+    written = nbh_scenario.write_scenario(tmp_path / "s", period, seed=5)
     assert not (tmp_path / "s" / "profiles.csv").exists()  # longer than CSV_MAX_DAYS
-    in_memory = nbh_scenario.generate(period, seed=1)
+    in_memory = nbh_scenario.generate(period, seed=5)
     np.testing.assert_array_equal(np.asarray(written.data), in_memory.data)
     t = in_memory["time"]
     assert np.array_equal(np.diff(t), np.full(len(t) - 1, 60.0))
@@ -148,7 +148,7 @@ def test_the_pv_factor_is_part_of_a_runs_identity_and_of_its_scenario(two_days, 
     assert len(a["plant_library_sha256"]) == 64
     d, _ = two_days
     with pytest.raises(SettingsError, match=r"PV factor 1\.0.*PV factor 1\.2"):
-        nbh_run.ensure_scenario("2011-03-01:2011-03-03", 3, d, None, pv_factor=1.2)
+        nbh_run.ensure_scenario("2011-03-01:2011-03-03", 5, d, None, pv_factor=1.2)
     with pytest.raises(SettingsError, match="--pv-factor must be in"):
         nbh_run.run_identity("reference", None, "winter", pv_factor=0)
     meta = json.loads((d / "scenario.json").read_text())

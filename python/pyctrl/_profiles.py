@@ -118,8 +118,18 @@ def read(folder, columns=None, mmap=False):
         table = np.memmap(d / BIN, dtype="<f8", mode="r", offset=offset, shape=(rows, len(all_names)))
         if columns is None:
             return all_names, (table if mmap else np.array(table, dtype=np.float64))
+        del table
         idx = _indices(d / BIN, all_names, columns)
-        return list(columns), np.array(table[:, idx], dtype=np.float64)
+        # A block of rows at a time: a few columns of a year must not bring the whole file in.
+        out = np.empty((rows, len(idx)), dtype=np.float64)
+        block = 44640
+        with open(d / BIN, "rb") as fh:
+            fh.seek(offset)
+            for r in range(0, rows, block):
+                n = min(block, rows - r)
+                chunk = np.fromfile(fh, dtype="<f8", count=n * len(all_names)).reshape(n, len(all_names))
+                out[r:r + n] = chunk[:, idx]
+        return list(columns), out
     if not (d / CSV).is_file():
         raise FileNotFoundError(f"{d} has neither {BIN} nor {CSV} (write one with `pyctrl neighborhood scenario`)")
     all_names = names(d)
