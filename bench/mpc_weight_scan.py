@@ -35,7 +35,8 @@ diagnostics in metrics.json.  The figure shows each case's net saving as the mea
 seeds with its 95 % t-interval (:func:`pyctrl.neighborhood.stats.t_interval`; with one seed,
 the value alone).  Writes DIR/seed<N>/<period>/... (the run folders; DIR/<period>/... for one
 seed), DIR/w_scan.csv (one row per seed and case, with the MPC diagnostics),
-DIR/w_scan_stats.csv (mean, half-width and n per case) and the figure.
+DIR/w_scan_stats.csv (mean, half-width and n per case, and the paired difference to the
+rule's W over the same seeds) and the figure.
 """
 import argparse
 import csv
@@ -147,7 +148,7 @@ def main(argv=None):
         w = csv.DictWriter(f, fieldnames=list(rows_all[0]))
         w.writeheader()
         w.writerows(rows_all)
-    summary = summarise(rows_all)
+    summary = summarise(rows_all, w_star)
     with (out / "w_scan_stats.csv").open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(summary[0]))
         w.writeheader()
@@ -161,27 +162,37 @@ def main(argv=None):
               f"{fmt(None if e['net_mean'] is None else 100 * e['net_mean'], '+.2f')} "
               f"± {fmt(None if e['net_half'] is None else 100 * e['net_half'], '.2f')} % (n={e['n']}), "
               f"cold draws {fmt(e['cold_draws_mean'], '.1f')}, upper bound binds in "
-              f"{fmt(e['upper_bound_plans_max'], 'd')} plans at most, fallbacks {fmt(e['fallbacks_max'], 'd')}")
+              f"{fmt(e['upper_bound_plans_max'], 'd')} plans at most, fallbacks {fmt(e['fallbacks_max'], 'd')}"
+              + ("" if e["vs_rule_lo"] is None or e["W"] == w_star else
+                 f"; minus the rule's W, paired: {100 * e['vs_rule_mean']:+.2f} "
+                 f"[{100 * e['vs_rule_lo']:+.2f}, {100 * e['vs_rule_hi']:+.2f}] %, p = {fmt(e['vs_rule_p'], '.3f')}"))
     plot(summary, w_star, a.figure, len(seeds))
     print(f"{len(rows)} runs ({len(failed)} failed) in {wall:.0f} s wall, {cpu:.0f} s CPU on {os.cpu_count()} cores; "
           f"wrote {out / 'w_scan.csv'}, {out / 'w_scan_stats.csv'} and {a.figure}")
     return 1 if failed else 0
 
 
-def summarise(rows_all):
-    """One entry per (period, mpc, k, W): the net saving's mean and 95 % half-width over seeds."""
+def summarise(rows_all, w_star=None):
+    """One entry per (period, mpc, k, W): the net saving's mean and 95 % half-width over seeds,
+    and (when the scan has the rule's W) the paired difference to the rule's W over the same
+    seeds: mean, 95 % interval and p (:func:`pyctrl.neighborhood.stats.paired_test`)."""
     groups = {}
     for r in rows_all:
         groups.setdefault((r["period"], r["mpc"], r["k"], r["W"]), []).append(r)
     out = []
     for (period, mpc, k, w), rs in sorted(groups.items(), key=lambda kv: (_period_rank(kv[0][0]), *kv[0][1:])):
         mean, half, n = stats.t_interval([r["net_saving"] for r in rs])
+        rule = groups.get((period, mpc, k, w_star), [])
+        test = stats.paired_test({r["seed"]: r["net_saving"] for r in rs},
+                                 {r["seed"]: r["net_saving"] for r in rule})
         cold, _, _ = stats.t_interval([r["dhw_cold_draws"] for r in rs])
         ub = [r["upper_bound_plans"] for r in rs if r["upper_bound_plans"] is not None]
         fb = [r["fallbacks"] for r in rs if r["fallbacks"] is not None]
         out.append({"period": period, "mpc": mpc, "k": k, "W": w, "n": n, "net_mean": mean, "net_half": half,
                     "cold_draws_mean": cold, "upper_bound_plans_max": max(ub) if ub else None,
                     "fallbacks_max": max(fb) if fb else None,
+                    "vs_rule_mean": test["mean"], "vs_rule_lo": test["lo"], "vs_rule_hi": test["hi"],
+                    "vs_rule_p": test["p"],
                     "seeds": " ".join(str(r["seed"]) for r in rs if r["net_saving"] is not None)})
     return out
 
