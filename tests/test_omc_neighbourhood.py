@@ -11,9 +11,12 @@ same Python controller called every 60 s:
   voltage lowered to ``V_TRIP_LOW`` on both sides, so that trips and curtailment happen in
   winter too (the synthetic winter's highest voltage is 250 V);
 - the DHW commands are identical at every sample, except where an event that the two
-  solvers' tolerance can move by one sample (a tank crossing 53 or 55 degC within a few
-  millikelvin of a sample) switched one sample earlier or later: such shifts are counted,
-  printed and bounded (``MAX_SHIFTED``), and anything else fails;
+  solvers' tolerance can move by a sample or two (a tank crossing 53 or 55 degC within a few
+  millikelvin of a sample) switched earlier or later: such shifts are counted, printed and
+  bounded (``MAX_SHIFTED``, ``MAX_SHIFT_SAMPLES``), and anything else fails.  MarketMPC's
+  closed loops are compared up to the first market clearing that differs (``CLOSED_LOOP_PARTS``),
+  and its decisions on the whole window with both plants driven by the C run's commands
+  (``test_mpc_decides_alike_on_replayed_commands``);
 - the metrics (consumption, curtailment, ohmic losses, trips) agree within 1 %;
 - the tank top temperatures agree to ``T_TOL`` K (``T_TOL_SHIFTED`` in a dwelling with a
   shifted switching).
@@ -50,8 +53,12 @@ METRIC_FLOOR = 1e-6
 #: one-sample shifts of a switching, at most this fraction of the switchings (measured at 1e-6:
 #: none in 24 h, 10 of 201 over the 72 h of the winter period under the reference)
 MAX_SHIFTED = 0.1
+#: samples a switching may move: the two solvers' tank tops drift apart by up to T_TOL (3.8 mK
+#: after 70 h in the 72-h reference run) while a tank cools 2.5-3.2 mK per minute near 53 degC,
+#: so a crossing can fall two samples apart (one dwelling at 70.2 h there; none at 1e-8)
+MAX_SHIFT_SAMPLES = 2
 T_TOL = 0.01          # K, tank tops (measured: 2.9e-3 K over 24 h)
-#: K, a tank whose switching was shifted: one minute of charging is 2600 W x 60 s / 1.25 MJ/K
+#: K, a tank whose switching was shifted: a minute of charging is 2600 W x 60 s / 1.25 MJ/K = 0.125 K, two 0.25 K
 T_TOL_SHIFTED = 0.25
 V_TRIP_LOW = 246.0    # V: the winter window's highest voltages are 246-250 V
 #: Cases whose closed loops part for good at their first market clearing that differs: a
@@ -164,17 +171,26 @@ def switchings(y):
     return list(zip(i.tolist(), y[i].tolist()))
 
 
-def shifted_switchings(y_m, y_c):
-    """How many switchings of y_m are one sample off y_c's; None if the two differ otherwise."""
+def shifts(y_m, y_c):
+    """[|i - j|, ...] of every switching of y_m that falls i - j samples off y_c's (at most
+    MAX_SHIFT_SAMPLES); None if the two differ otherwise."""
     a, b = switchings(y_m), switchings(y_c)
     if len(a) != len(b):
         return None
-    shifted = 0
+    out = []
     for (i, v), (j, w) in zip(a, b):
-        if v != w or abs(i - j) > 1:
+        if v != w or abs(i - j) > MAX_SHIFT_SAMPLES:
             return None
-        shifted += i != j
-    return shifted
+        if i != j:
+            out.append(abs(i - j))
+    return out
+
+
+def shifted_switchings(y_m, y_c):
+    """How many switchings of y_m are off y_c's (by at most MAX_SHIFT_SAMPLES); None if the two
+    differ otherwise."""
+    s = shifts(y_m, y_c)
+    return None if s is None else len(s)
 
 
 def compared_rows(case):
@@ -207,21 +223,22 @@ def test_commands_identical_but_for_counted_one_sample_shifts(case, record_prope
     total = sum(len(switchings(y_c[:, k])) for k in range(N))
     # A controller that never switches would pass trivially.
     assert total >= N, f"{case['name']}: only {total} switchings in {WINDOW_H:g} h"
-    shifted, bad = 0, []
+    by, bad = [], []
     for k in range(N):
-        s = shifted_switchings(y_m[:, k], y_c[:, k])
+        s = shifts(y_m[:, k], y_c[:, k])
         if s is None:
             differ = np.flatnonzero(y_m[:, k] != y_c[:, k])
             bad.append(f"dwelling {k + 1}: {differ.size} samples differ, first at "
                        f"t={case['c']['time'][differ[0]]:.0f} s")
         else:
-            shifted += s
+            by += s
+    shifted = len(by)
     same = int(np.sum(y_m == y_c))
     print(f"{case['name']}: {same} of {y_c.size} commands identical, {total} switchings, "
-          f"{shifted} shifted by one sample")
+          f"{by.count(1)} shifted by one sample, {by.count(2)} by two")
     record_property("switchings", total)
     record_property("shifted", shifted)
-    assert not bad, f"{case['name']}: commands differ beyond one-sample shifts: " + "; ".join(bad[:5])
+    assert not bad, f"{case['name']}: commands differ beyond shifted switchings: " + "; ".join(bad[:5])
     assert shifted <= MAX_SHIFTED * total, f"{case['name']}: {shifted} of {total} switchings shifted"
 
 
@@ -242,7 +259,7 @@ def test_metrics_within_one_percent(case):
 
 def test_tank_temperatures_close(case):
     """T_top agrees to T_TOL in the dwellings whose switchings all fell on the same samples;
-    where one was shifted, to T_TOL_SHIFTED (a minute more or less of charging)."""
+    where one was shifted, to T_TOL_SHIFTED (a minute or two more or less of charging)."""
     rows = compared_rows(case)
     y_m, y_c = block(case["m"], "dhw_cmd")[:rows], block(case["c"], "dhw_cmd")[:rows]
     d = np.max(np.abs(block(case["m"], "T_top")[:rows] - block(case["c"], "T_top")[:rows]), axis=0)
