@@ -64,3 +64,22 @@ def test_keys_differ_by_plant_and_window():
     assert len({run.run_key(c), run.run_key(m), run.run_key(cut)}) == 3
     # the C identity is the one of earlier sweeps: their results are still found
     assert c == run.run_identity(case.target, case.settings, "winter", 0, None)
+
+
+def test_the_modelica_plant_gets_profiles_csv_where_a_folder_has_only_the_binary(tmp_path):
+    """The Modelica table reader needs profiles.csv; a scenario written without it (long periods)
+    gets one from profiles.bin before a Modelica run or sweep reads it."""
+    from pyctrl.neighborhood.modelica_plant import _ensure_profiles_csv
+    from pyctrl.neighborhood.scenario import read_scenario, write_scenario
+
+    folder = tmp_path / "scen"
+    write_scenario(folder, "2011-03-18:2011-03-19", 0, None, csv=False)
+    assert not (folder / "profiles.csv").exists()
+    _ensure_profiles_csv(folder)
+    assert (folder / "profiles.csv").is_file()
+    import numpy as np
+
+    with_csv = read_scenario(folder)
+    (folder / "profiles.bin").unlink()  # read the CSV alone now
+    only_csv = read_scenario(folder)
+    assert np.array_equal(np.asarray(with_csv.data), np.asarray(only_csv.data))
