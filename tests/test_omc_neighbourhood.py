@@ -3,8 +3,8 @@
 
 Both plants run the same scenario folder (winter, seed 0, synthetic weather) over the first
 ``WINDOW_H`` hours of the winter period (``PYCTRL_NBH_OMC_HOURS``, default 24: the first 12 h,
-a night, hold two switchings of the reference) at a relative tolerance of 1e-6, each with the
-same Python controller called every 60 s:
+a night, hold two switchings of the reference) at a relative tolerance of 1e-6
+(``PYCTRL_NBH_OMC_RTOL``), each with the same Python controller called every 60 s:
 
 - under the reference hysteresis, under MarketMPC (its perfect predictions from the scenario
   folder) and under Clock_DHW; under the reference and VGrid_var with the inverters' trip
@@ -45,7 +45,9 @@ from pyctrl.neighborhood import interface
 pytestmark = pytest.mark.openmodelica
 
 WINDOW_H = float(os.environ.get("PYCTRL_NBH_OMC_HOURS", "24"))
-RTOL = 1e-6
+#: both solvers' relative tolerance (PYCTRL_NBH_OMC_RTOL: 1e-8 shows that the differences at 1e-6
+#: are tolerance events)
+RTOL = float(os.environ.get("PYCTRL_NBH_OMC_RTOL", "1e-6"))
 METRICS = ("consumption_kwh", "pv_curtailed_kwh", "ohmic_loss_kwh", "inverter_trips")
 METRIC_REL = 0.01
 #: kWh or trips below which a metric counts as zero on both sides
