@@ -83,3 +83,34 @@ def test_the_modelica_plant_gets_profiles_csv_where_a_folder_has_only_the_binary
     (folder / "profiles.bin").unlink()  # read the CSV alone now
     only_csv = read_scenario(folder)
     assert np.array_equal(np.asarray(with_csv.data), np.asarray(only_csv.data))
+
+
+def test_a_build_waits_for_the_one_under_way_and_takes_its_executable(tmp_path):
+    """Runs that start together compile CaseStudy once: a build() that finds the cache folder's
+    lock held waits, and then takes the executable the holder finished instead of compiling
+    (here omc does not even exist, so compiling would fail)."""
+    import fcntl
+    import threading
+
+    from pyctrl.neighborhood import modelica_plant
+
+    folder = tmp_path / "cache"
+    folder.mkdir()
+    got = {}
+
+    def build():
+        try:
+            got["result"] = modelica_plant.build(omc=tmp_path / "no-omc", folder=folder)
+        except Exception as e:  # noqa: BLE001 - reported by the assertion below
+            got["error"] = e
+
+    with open(folder / ".build.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        t = threading.Thread(target=build)
+        t.start()
+        t.join(1.0)
+        assert t.is_alive(), f"build() did not wait for the lock: {got}"
+        for name in ("CaseStudy", "CaseStudy_init.xml"):
+            (folder / name).write_text("")
+    t.join(30)
+    assert got.get("result") == (folder / "CaseStudy", {}), got

@@ -18,6 +18,7 @@ The result keeps, at every sample, omc's row after the event (as pyctrl-sim reco
 after the exchange); its columns carry the C plant's output names, so
 :func:`pyctrl.neighborhood.metrics.compute` reads either plant's result.
 """
+import fcntl
 import hashlib
 import json
 import os
@@ -152,6 +153,17 @@ def build(omc=None, folder=None, timeout=3600):
     if exe.is_file() and (folder / f"{PREFIX}_init.xml").is_file():
         return exe, {}
     folder.mkdir(parents=True, exist_ok=True)
+    with open(folder / ".build.lock", "w") as lock:
+        # Runs that start together (parallel `run --plant modelica`, a sweep's Dask workers on one
+        # machine): one compiles, the others wait for it and take its executable.
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if exe.is_file() and (folder / f"{PREFIX}_init.xml").is_file():
+            return exe, {}
+        return _compile(omc, package, folder, timeout)
+
+
+def _compile(omc, package, folder, timeout):
+    exe = folder / PREFIX
     # Built in a temporary folder beside it and renamed: a build killed halfway leaves no
     # executable that a later run would take for a good one.
     tmp = Path(tempfile.mkdtemp(prefix=".build-", dir=folder))
