@@ -13,7 +13,8 @@ a night, hold two switchings of the reference) at a relative tolerance of 1e-6
 - the DHW commands are identical at every sample, except where an event that the two
   solvers' tolerance can move by a sample or two (a tank crossing 53 or 55 degC within a few
   millikelvin of a sample) switched earlier or later: such shifts are counted, printed and
-  bounded (``MAX_SHIFTED``, ``MAX_SHIFT_SAMPLES``), and anything else fails.  MarketMPC's
+  bounded (``MAX_SHIFTED``; each by no more samples than the two plants' tank-top difference
+  there takes at the tank's rate, ``explained_shift``), and anything else fails.  MarketMPC's
   closed loops are compared up to the first market clearing that differs (``CLOSED_LOOP_PARTS``),
   and its decisions on the whole window with both plants driven by the C run's commands
   (``test_mpc_decides_alike_on_replayed_commands``);
@@ -55,10 +56,6 @@ METRIC_FLOOR = 1e-6
 #: one-sample shifts of a switching, at most this fraction of the switchings (measured at 1e-6:
 #: none in 24 h, 10 of 201 over the 72 h of the winter period under the reference)
 MAX_SHIFTED = 0.1
-#: samples a switching may move: the two solvers' tank tops drift apart by up to T_TOL (3.8 mK
-#: after 70 h in the 72-h reference run) while a tank cools 2.5-3.2 mK per minute near 53 degC,
-#: so a crossing can fall two samples apart (one dwelling at 70.2 h there; none at 1e-8)
-MAX_SHIFT_SAMPLES = 2
 T_TOL = 0.01          # K, tank tops (measured: 2.9e-3 K over 24 h)
 #: K, a tank whose switching was shifted: a minute of charging is 2600 W x 60 s / 1.25 MJ/K = 0.125 K, two 0.25 K
 T_TOL_SHIFTED = 0.25
@@ -173,25 +170,35 @@ def switchings(y):
     return list(zip(i.tolist(), y[i].tolist()))
 
 
-def shifts(y_m, y_c):
-    """[|i - j|, ...] of every switching of y_m that falls i - j samples off y_c's (at most
-    MAX_SHIFT_SAMPLES); None if the two differ otherwise."""
+def explained_shift(T_m, T_c, k):
+    """Samples a switching at sample k can move because the two plants' tank tops differ there:
+    the difference over the rate the tank's top changes at (K per sample), rounded up, and at
+    least one.  A tank cools 2.5-3.2 mK per minute near 53 degC, so the few mK the solvers drift
+    apart (3.8 mK after 70 h) move a crossing by one sample or two; after a shifted start, a
+    charge that ends near 60 degC, where the top heats 0.03 K per minute, ends a few later."""
+    rate = abs(T_c[k] - T_c[k - 1]) if k > 0 else 0.0
+    gap = abs(T_m[k] - T_c[k])
+    return max(1, int(np.ceil(gap / rate - 1e-9))) if rate > 0 else 1
+
+
+def shifts(y_m, y_c, T_m, T_c):
+    """[|i - j|, ...] of every switching of y_m that falls i - j samples off y_c's, each by no
+    more than :func:`explained_shift`; None if the two differ otherwise."""
     a, b = switchings(y_m), switchings(y_c)
     if len(a) != len(b):
         return None
     out = []
     for (i, v), (j, w) in zip(a, b):
-        if v != w or abs(i - j) > MAX_SHIFT_SAMPLES:
+        if v != w or abs(i - j) > explained_shift(T_m, T_c, min(i, j)):
             return None
         if i != j:
             out.append(abs(i - j))
     return out
 
 
-def shifted_switchings(y_m, y_c):
-    """How many switchings of y_m are off y_c's (by at most MAX_SHIFT_SAMPLES); None if the two
-    differ otherwise."""
-    s = shifts(y_m, y_c)
+def shifted_switchings(y_m, y_c, T_m, T_c):
+    """How many switchings of y_m are off y_c's (:func:`shifts`); None if the two differ otherwise."""
+    s = shifts(y_m, y_c, T_m, T_c)
     return None if s is None else len(s)
 
 
@@ -225,9 +232,10 @@ def test_commands_identical_but_for_counted_one_sample_shifts(case, record_prope
     total = sum(len(switchings(y_c[:, k])) for k in range(N))
     # A controller that never switches would pass trivially.
     assert total >= N, f"{case['name']}: only {total} switchings in {WINDOW_H:g} h"
+    T_m, T_c = block(case["m"], "T_top")[:len(y_c)], block(case["c"], "T_top")[:len(y_c)]
     by, bad = [], []
     for k in range(N):
-        s = shifts(y_m[:, k], y_c[:, k])
+        s = shifts(y_m[:, k], y_c[:, k], T_m[:, k], T_c[:, k])
         if s is None:
             differ = np.flatnonzero(y_m[:, k] != y_c[:, k])
             bad.append(f"dwelling {k + 1}: {differ.size} samples differ, first at "
@@ -237,7 +245,8 @@ def test_commands_identical_but_for_counted_one_sample_shifts(case, record_prope
     shifted = len(by)
     same = int(np.sum(y_m == y_c))
     print(f"{case['name']}: {same} of {y_c.size} commands identical, {total} switchings, "
-          f"{by.count(1)} shifted by one sample, {by.count(2)} by two")
+          f"{by.count(1)} shifted by one sample, {len(by) - by.count(1)} by more "
+          f"({', '.join(str(x) for x in sorted(x for x in by if x > 1)) or 'none'})")
     record_property("switchings", total)
     record_property("shifted", shifted)
     assert not bad, f"{case['name']}: commands differ beyond shifted switchings: " + "; ".join(bad[:5])
@@ -264,8 +273,9 @@ def test_tank_temperatures_close(case):
     where one was shifted, to T_TOL_SHIFTED (a minute or two more or less of charging)."""
     rows = compared_rows(case)
     y_m, y_c = block(case["m"], "dhw_cmd")[:rows], block(case["c"], "dhw_cmd")[:rows]
-    d = np.max(np.abs(block(case["m"], "T_top")[:rows] - block(case["c"], "T_top")[:rows]), axis=0)
-    shifted = np.array([shifted_switchings(y_m[:, k], y_c[:, k]) != 0 for k in range(N)])
+    T_m, T_c = block(case["m"], "T_top")[:rows], block(case["c"], "T_top")[:rows]
+    d = np.max(np.abs(T_m - T_c), axis=0)
+    shifted = np.array([shifted_switchings(y_m[:, k], y_c[:, k], T_m[:, k], T_c[:, k]) != 0 for k in range(N)])
     same = float(np.max(d[~shifted])) if (~shifted).any() else 0.0
     print(f"{case['name']}: max |dT_top| = {same:.2e} K ({int(shifted.sum())} dwellings with a shifted "
           f"switching: {float(np.max(d, initial=0.0, where=shifted)):.2e} K)")
