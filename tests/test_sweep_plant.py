@@ -114,3 +114,18 @@ def test_a_build_waits_for_the_one_under_way_and_takes_its_executable(tmp_path):
             (folder / name).write_text("")
     t.join(30)
     assert got.get("result") == (folder / "CaseStudy", {}), got
+
+
+def test_a_run_whose_identity_changed_after_planning_fails_saying_what_changed(tmp_path):
+    """The worker recomputes the identity; if the plant changed since the sweep planned the run
+    (a rebuilt library), it writes no result under the old key but an error naming the field."""
+    import json
+
+    case = sweep.select_cases("reference")[0]
+    planned = dict(sweep.run_identity(case, "winter", 0), pyctrl_version="0.0.0-before-the-rebuild")
+    key = run.run_key(planned)
+    row = sweep.run_one(case, "winter", tmp_path, 0, tmp_path / "scenarios", key=key, planned=planned)
+    assert "identity changed after the sweep planned it" in row["status"] and "pyctrl_version" in row["status"]
+    err = json.loads((sweep.run_dir(tmp_path, "winter", case, key=key) / "error.json").read_text())
+    assert "pyctrl_version 0.0.0-before-the-rebuild ->" in err["error"]
+    assert not (sweep.run_dir(tmp_path, "winter", case, key=key) / "run.json").exists()

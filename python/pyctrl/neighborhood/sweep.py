@@ -326,9 +326,13 @@ def _error_text(e):
 
 
 def run_one(case, period, out, seed, scenario_dir, weather=None, key=None, plant="c", warmup_days=None,
-            window_hours=None):
+            window_hours=None, planned=None):
     """Run one case (in a worker process) on ``plant``.  Returns its summary row; never raises
-    but for a KeyboardInterrupt.  A failure writes error.json in the run's folder."""
+    but for a KeyboardInterrupt.  A failure writes error.json in the run's folder.
+
+    ``key``/``planned``: the key and identity the sweep planned the run under; a run whose
+    identity is no longer that one (the plant library or a source rebuilt meanwhile) fails
+    saying what changed, rather than writing a result under a key it does not have."""
     from . import run as nbh_run
     if isinstance(case, dict):
         case = Case(**case)
@@ -337,11 +341,16 @@ def run_one(case, period, out, seed, scenario_dir, weather=None, key=None, plant
     t0 = time.perf_counter()
     try:
         identity = run_identity(case, period, seed, weather, plant, warmup_days, window_hours)
-        key = key or nbh_run.run_key(identity)
+        own = nbh_run.run_key(identity)
+        key = key or own
         directory = run_dir(out, period, case, key=key)
         directory.mkdir(parents=True, exist_ok=True)
         _atomic.remove_temporaries(directory)
         row.update({"key": key, "dir": str(directory)})
+        if own != key:
+            what = _identity_change(planned, identity) if isinstance(planned, dict) else f"key {key} -> {own}"
+            raise SettingsError(f"the run's identity changed after the sweep planned it ({what}); was the plant "
+                                "rebuilt during the sweep? Run the sweep again")
         kwargs = {} if warmup_days is None else {"warmup_days": warmup_days}
         if plant == "modelica":
             from . import modelica_plant
@@ -573,7 +582,7 @@ def _worker_main():
     try:
         row = run_one(Case(**spec["case"]), spec["period"], spec["out"], spec["seed"], spec["scenario"],
                       spec["weather"], spec["key"], spec.get("plant", "c"), spec.get("warmup_days"),
-                      spec.get("window_hours"))
+                      spec.get("window_hours"), spec.get("identity"))
     except KeyboardInterrupt:
         os._exit(128 + signal.SIGINT)
     faulthandler.disable()
@@ -912,7 +921,7 @@ def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True,
                         if done:
                             rows.append(done)
                         else:
-                            todo.append((case, period, s, key, d, _why_redone(d, why, identity)))
+                            todo.append((case, period, s, key, d, _why_redone(d, why, identity), identity))
             bar = _Progress(len(todo), len(rows), enabled=progress)
             # Scenarios (and the MPC's identification) first, once per period and seed, so that
             # workers only read them; the seeds in parallel.
@@ -935,8 +944,8 @@ def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True,
             specs = [{"case": asdict(case), "period": period, "out": str(seed_dir(out, s, seeds)), "seed": s,
                       "scenario": str(scenarios[(period, s)]), "weather": weather,
                       "key": key, "dir": str(d), "note": note, "plant": plant, "warmup_days": warmup_days,
-                      "window_hours": window_hours}
-                     for case, period, s, key, d, note in todo]
+                      "window_hours": window_hours, "identity": identity}
+                     for case, period, s, key, d, note, identity in todo]
             if specs:
                 dispatch = _dispatch_dask if dask is not None else _dispatch_local
                 rows += dispatch(specs, dask if dask is not None else workers, run_timeout or None, bar, stop)
@@ -944,7 +953,7 @@ def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True,
             rows += e.rows
             done_keys = {r.get("key") for r in rows}
             rows += [dict(_base_row(case, period, s, plant), key=key, dir=str(d), status="interrupted", note="not run")
-                     for case, period, s, key, d, _ in todo if key not in done_keys]
+                     for case, period, s, key, d, *_ in todo if key not in done_keys]
             _link_latest(rows)
             raise SweepInterrupted(_ordered(rows, cases, periods), e.signum) from None
         finally:
