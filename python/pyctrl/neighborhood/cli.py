@@ -91,6 +91,7 @@ def _scenario_configure(p):
 def _scenario_run(args):
     from ..errors import PyctrlError
     from .periods import parse_period
+    from .run import check_pv_factor
     from .scenario import write_scenario
     from .sweep import check_output_dir
 
@@ -98,8 +99,7 @@ def _scenario_run(args):
         parse_period(args.period)
         _check_weather(args.weather)
         check_output_dir(args.output)
-        if not 0.0 < args.pv_factor <= 10.0:
-            raise PyctrlError(f"--pv-factor must be in (0, 10], got {args.pv_factor:g}")
+        check_pv_factor(args.pv_factor)
     except PyctrlError as e:
         return _fail("scenario", e, EXIT_BAD_INPUT)
     try:

@@ -59,7 +59,7 @@ from .periods import CALENDAR_YEAR, DAY_S, YEAR_DAYS, parse_period
 #: memory and in timeseries.npz), so that a year fits in memory; shorter ones keep every column.
 LONG_RUN_DAYS = 31
 from .. import _profiles
-from .scenario import DEFAULT_PV_FACTOR, FORMAT, read_scenario, write_scenario
+from .scenario import DEFAULT_PV_FACTOR, FORMAT, PV_FACTOR_MAX, pv_factor_ok, read_scenario, write_scenario
 from .sweep import METRIC_KEYS
 
 MODEL = "neighborhood"
@@ -173,8 +173,9 @@ def check_pv_factor(pv_factor):
         f = float(pv_factor)
     except (TypeError, ValueError):
         raise SettingsError(f"--pv-factor {pv_factor!r} is not a number") from None
-    if not (0.0 < f <= 10.0):
-        raise SettingsError(f"--pv-factor must be in (0, 10], got {pv_factor!r} (1.0: PV covers the yearly use)")
+    if not pv_factor_ok(f):
+        raise SettingsError(f"--pv-factor must be in (0, {PV_FACTOR_MAX:g}], got {pv_factor!r} "
+                            "(1.0: PV covers the yearly use)")
     return f
 
 

@@ -56,6 +56,8 @@ GLOBAL_COLUMNS = ("time", "T_out", "I_sol_s")
 
 #: The paper's rule: PV covers the yearly use once.
 DEFAULT_PV_FACTOR = 1.0
+#: The largest PV sizing factor accepted (the range is (0, PV_FACTOR_MAX]).
+PV_FACTOR_MAX = 10.0
 #: Longer periods are rendered (and written) in chunks of this many days.
 CHUNK_DAYS = 31
 #: profiles.csv is written by default for periods up to this long.
@@ -173,13 +175,18 @@ def _minutes(seconds):
     return None if seconds is None or not np.isfinite(seconds) else float(seconds) / 60.0
 
 
+def pv_factor_ok(f):
+    """Whether ``f`` (a float) is a PV sizing factor this package accepts: (0, PV_FACTOR_MAX]."""
+    return bool(np.isfinite(f) and 0.0 < f <= PV_FACTOR_MAX)
+
+
 def _check_factor(pv_factor):
     try:
         f = float(pv_factor)
     except (TypeError, ValueError):
         raise SettingsError(f"PV sizing factor {pv_factor!r} is not a number") from None
-    if not (np.isfinite(f) and 0.0 < f <= 10.0):
-        raise SettingsError(f"PV sizing factor {pv_factor!r} is outside (0, 10]; 1.0 is the paper's rule "
+    if not pv_factor_ok(f):
+        raise SettingsError(f"PV sizing factor {pv_factor!r} is outside (0, {PV_FACTOR_MAX:g}]; 1.0 is the paper's rule "
                             "(PV covers the yearly use)")
     return f
 
