@@ -8,6 +8,7 @@ from hypothesis import given, settings, strategies as st
 
 from pyctrl import Controller
 from pyctrl.controllers import Hysteresis
+from pyctrl.controllers.hysteresis import _LOOP_MAX as LOOP_MAX
 from pyctrl.errors import SettingsError
 
 
@@ -73,7 +74,7 @@ def test_output_is_a_fresh_sequence_of_nu_floats():
         u = np.full(n, 19.0)
         u.flags.writeable = False  # libpyctrl passes a read-only view
         y = h.exchange(0.0, u)
-        # a list of floats for one input (libpyctrl's cheapest return), a float64 array otherwise
+        # a list of floats up to _LOOP_MAX inputs (libpyctrl's cheapest return), a float64 array above
         assert len(y) == n and all(type(v) in (float, np.float64) for v in y)
         y[:] = [0.0] * n  # the caller owns it: scribbling on it must not change the state
         assert list(h.exchange(1.0, np.full(n, 20.5))) == [1.0] * n
@@ -89,7 +90,26 @@ def test_elementwise_independent_states():
 def test_accepts_lists_too():
     h = Hysteresis()
     assert list(h.exchange(0.0, [19.0])) == [1.0]
-    assert list(Hysteresis().exchange(0.0, [19.0, 22.0])) == [1.0, 0.0]
+    assert list(h.exchange(1.0, [22.0])) == [0.0]  # not only at the first call
+    h2 = Hysteresis()
+    assert list(h2.exchange(0.0, [19.0, 22.0])) == [1.0, 0.0]
+    assert list(h2.exchange(1.0, (22.0, 19.0))) == [0.0, 1.0]
+
+
+def test_inputs_must_stay_flat():
+    h = Hysteresis()
+    h.exchange(0.0, np.zeros(2))
+    with pytest.raises(ValueError, match="flat sequence, got shape"):
+        h.exchange(1.0, [[1.0, 2.0]])
+
+
+@pytest.mark.parametrize("n", [LOOP_MAX, LOOP_MAX + 1, 3 * LOOP_MAX])
+def test_loop_and_vector_paths_follow_the_same_rule(n):
+    rng = np.random.default_rng(n)
+    rows = rng.choice([18.0, 19.5, 20.0, 20.5, 21.0, 21.5, math.nan], size=(30, n)).tolist()
+    h = Hysteresis(initial=True)
+    assert run(h, rows) == reference(20.0, 21.0, True, rows)
+    assert h.on.dtype == bool and h.on.shape == (n,)
 
 
 def test_input_count_must_not_change():

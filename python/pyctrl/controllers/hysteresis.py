@@ -9,9 +9,9 @@ for each input i at each exchange,
     y[i] = 1.0 if on[i] else 0.0
 
 so a NaN input keeps the state.  It runs 10^4 to 10^7 times per
-simulation, so the settings are checked once in __init__ and the usual
-single-input case takes a pure-Python path (numpy's per-call overhead on a
-one-element array is several times the work).
+simulation, so the settings are checked once in __init__, and the usual
+case of a few inputs takes a pure-Python path (numpy's per-call overhead on
+a small array is several times the work).
 """
 import math
 
@@ -30,6 +30,13 @@ def _number(name, value):
     if not math.isfinite(value):
         raise SettingsError(f"Hysteresis: setting {name!r} must be finite, got {value!r}")
     return value
+
+
+# Up to this many inputs, a loop over Python floats is faster than numpy, whose
+# per-call overhead (about 1 us for each of the five array operations) is the whole
+# cost at the sizes of a building model: 0.6 us against 3-4 us at 3 inputs, and
+# the two meet at about 35 inputs (timeit, Python 3.11).
+_LOOP_MAX = 32
 
 
 class Hysteresis(Controller):
@@ -58,52 +65,73 @@ class Hysteresis(Controller):
         self.high = high
         self.initial = bool(initial)
         self._n = None          # number of inputs, fixed by the first exchange
-        self._state = self.initial   # state when n == 1
-        self._on = None         # bool array of states when n != 1
+        self._on = None         # the states: a list of bools, or a bool array above _LOOP_MAX inputs
 
     @property
     def on(self):
         """The current on/off states (a copy), or None before the first exchange."""
         if self._n is None:
             return None
-        if self._n == 1:
-            return np.array([self._state])
-        return self._on.copy()
+        return np.array(self._on, dtype=bool)
 
     def exchange(self, t, u):
         n = self._n
         if n is None:
-            u = np.asarray(u, dtype=np.float64)
             n = self._start(u)
-        if n == 1 and len(u) == 1:
-            x = u.item(0)  # a Python float: compares faster than a numpy scalar
-            if x < self.low:
-                self._state = True
-            elif x > self.high:
-                self._state = False
+        if n > _LOOP_MAX:
+            return self._exchange_vector(u)
+        # libpyctrl passes a read-only float64 ndarray; tolist() gives Python floats,
+        # which compare several times faster than numpy scalars.
+        if type(u) is np.ndarray and u.ndim == 1:
+            x = u.tolist()
+        else:
+            x = self._flat(u).tolist()
+        if len(x) != n:
+            raise ValueError(f"Hysteresis: got {len(x)} inputs, but the first exchange had {n}")
+        on = self._on
+        low = self.low
+        high = self.high
+        # "below low: on; above high: off; else keep": a NaN is neither, so it keeps the state.
+        if n == 1:
+            v = x[0]
+            if v < low:
+                on[0] = True
+            elif v > high:
+                on[0] = False
             # A list of floats is libpyctrl's cheapest return value.
-            return [1.0] if self._state else [0.0]
-        return self._exchange_n(t, u)
+            return [1.0] if on[0] else [0.0]
+        for i in range(n):
+            v = x[i]
+            if v < low:
+                on[i] = True
+            elif v > high:
+                on[i] = False
+        return [1.0 if s else 0.0 for s in on]
+
+    @staticmethod
+    def _flat(u):
+        u = np.asarray(u, dtype=np.float64)
+        if u.ndim != 1:
+            raise ValueError(f"Hysteresis: inputs must be a flat sequence, got shape {u.shape}")
+        return u
 
     def _start(self, u):
         # The first exchange fixes the number of inputs.  It sets up the state
         # and lets the caller go on with this same sample: calling
         # self.exchange again from here would make a subclass that overrides
         # exchange (to log or count) see the first sample twice.
-        if u.ndim != 1:
-            raise ValueError(f"Hysteresis: inputs must be a flat sequence, got shape {u.shape}")
-        self._n = u.shape[0]
-        self._on = np.full(self._n, self.initial, dtype=bool)
+        self._n = self._flat(u).shape[0]
+        if self._n > _LOOP_MAX:
+            self._on = np.full(self._n, self.initial, dtype=bool)
+        else:
+            self._on = [self.initial] * self._n
         return self._n
 
-    def _exchange_n(self, t, u):
-        u = np.asarray(u, dtype=np.float64)
-        if u.ndim != 1:
-            raise ValueError(f"Hysteresis: inputs must be a flat sequence, got shape {u.shape}")
+    def _exchange_vector(self, u):
+        u = self._flat(u)
         if u.shape[0] != self._n:
             raise ValueError(f"Hysteresis: got {u.shape[0]} inputs, but the first exchange had {self._n}")
-        # "below low: on; above high: off; else keep", written so that NaN
-        # (neither below nor above) keeps the state.
+        # The same rule on arrays, written so that NaN (neither below nor above) keeps the state.
         self._on = (u < self.low) | (self._on & ~(u > self.high))
         return self._on.astype(np.float64)
 
