@@ -4,7 +4,7 @@
 The same two controllers in both: pyctrl's Hysteresis (pure Python) and a small numpy controller
 (a 4-weight affine law, clipped).  For each tool and controller:
 
-  per step, fmpy   setReal + doStep + getReal from fmpy's FMU2Slave (a Python host), best of 3
+  per step, fmpy   setReal + doStep + getReal from fmpy's FMU2Slave (a Python host), best of 5, alternating with the floor FMU in one process
   per step, C host the same three calls from tests/c/fmi2_host.c (no Python in the host)
   cycles           instantiate / initialise / one step / free, until failure or --cycles, in a child
   two FMUs         one FMU unzipped twice and loaded twice in one process, both stepped, both freed
@@ -109,18 +109,30 @@ CHILD = textwrap.dedent(r'''
 
     d = fmpy.extract(path)
     if mode == "steps":
+        # argv[4], if given, is the floor FMU: timed in this same process, its runs alternating
+        # with the measured FMU's, so that the difference is not one between two processes.
         f = slave(d)
         start(f)
-        for k in range(200):
-            step(f, k)
-        best = float("inf")
-        for rep in range(3):
-            t0 = time.perf_counter()
-            for k in range(n):
-                step(f, k)
-            best = min(best, (time.perf_counter() - t0) / n)
-        out["us_per_step"] = best * 1e6
-        f.freeInstance()
+        timed = [("us_per_step", f)]
+        if len(sys.argv) > 4:
+            fmd = read_model_description(sys.argv[4])
+            g = FMU2Slave(guid=fmd.guid, unzipDirectory=fmpy.extract(sys.argv[4]),
+                          modelIdentifier=fmd.coSimulation.modelIdentifier, instanceName="floor")
+            start(g)
+            timed.append(("floor_us_per_step", g))
+        for key, h in timed:
+            for k in range(200):
+                step(h, k)
+        best = {key: float("inf") for key, _ in timed}
+        for rep in range(5):
+            for key, h in timed:
+                t0 = time.perf_counter()
+                for k in range(n):
+                    step(h, k)
+                best[key] = min(best[key], (time.perf_counter() - t0) / n)
+        for key, h in timed:
+            out[key] = best[key] * 1e6
+            h.freeInstance()
     elif mode == "cycles":
         # A new FMU2Slave each time: fmpy's freeInstance also unloads the binary, as its simulate_fmu does.
         done = 0
@@ -172,9 +184,10 @@ CHILD = textwrap.dedent(r'''
 ''')
 
 
-def child(fmu, mode, n, env, timeout=1800):
-    p = subprocess.run([sys.executable, "-c", CHILD, str(fmu), mode, str(n)], capture_output=True, text=True,
-                       env=env, timeout=timeout)
+def child(fmu, mode, n, env, timeout=1800, floor=None):
+    extra = [str(floor)] if floor is not None else []
+    p = subprocess.run([sys.executable, "-c", CHILD, str(fmu), mode, str(n), *extra], capture_output=True,
+                       text=True, env=env, timeout=timeout)
     lines = [ln for ln in p.stdout.splitlines() if ln.startswith(("RESULT ", "PROGRESS "))]
     res = json.loads(lines[-1].split(" ", 1)[1]) if lines else {}
     res["returncode"] = p.returncode
@@ -292,7 +305,7 @@ def main(argv=None):
             for key in ("hysteresis", "numpy"):
                 fmu = fmus[(tool, key)]
                 r = report.setdefault(f"{tool}/{key}", {})
-                r["fmpy"] = child(fmu, "steps", a.steps, env)
+                r["fmpy"] = child(fmu, "steps", a.steps, env, floor=fmus[("floor", "none")])
                 r["c_host"] = c_host(exe, fmu, tmp, "bench", a.steps, run_env)
                 if "us_per_step" not in r["c_host"]:
                     # PythonFMU's binary does not link libpython (its issues #115, #192): the usual
@@ -312,19 +325,21 @@ def main(argv=None):
     def us(x):
         return f"{x:.2f}" if isinstance(x, float) else "failed"
 
-    print(f"\nper step (us): setReal + doStep + getReal, best of 3 runs of {a.steps} steps")
+    print(f"\nper step (us): setReal + doStep + getReal, best of 5 runs of {a.steps} steps (C host: of 3)")
     print(f"  the controller alone (exchange called from Python): hysteresis {direct['hysteresis']:.2f}, "
           f"numpy {direct['numpy']:.2f}")
-    print(f"  the floor (a step that calls no Python): fmpy {us(floor['fmpy'])}, C host {us(floor['c_host'])}")
+    print(f"  the floor (a step that calls no Python): fmpy {us(floor['fmpy'])} in a process of its own, "
+          f"C host {us(floor['c_host'])}; each fmpy row times it again in its own process (column floor)")
     print("  overhead (fmpy) = per step - floor - the controller alone: what putting the controller behind FMI adds")
     print("  (the C host's per step includes the controller, run by the interpreter libpyctrl starts)")
-    print(f"{'':24s}{'fmpy':>10s}{'overhead':>10s}{'C host':>10s}")
+    print(f"{'':24s}{'fmpy':>10s}{'floor':>10s}{'overhead':>10s}{'C host':>10s}")
     for tool in tools:
         for key in ("hysteresis", "numpy"):
             r = report[f"{tool}/{key}"]
             f, c = r["fmpy"].get("us_per_step"), r["c_host"].get("us_per_step")
-            fo = f - floor["fmpy"] - direct[key] if f and floor["fmpy"] else None
-            print(f"{tool + ' ' + key:24s}{us(f):>10s}{us(fo):>10s}{us(c):>10s}")
+            fl = r["fmpy"].get("floor_us_per_step")
+            fo = f - fl - direct[key] if f and fl else None
+            print(f"{tool + ' ' + key:24s}{us(f):>10s}{us(fl):>10s}{us(fo):>10s}{us(c):>10s}")
             if c is None:
                 print(f"    C host: exit {r['c_host']['returncode']}: "
                       f"{(r['c_host']['stdout'] + ' ' + r['c_host']['stderr']).strip()[-300:]}")
