@@ -223,6 +223,15 @@ def main(argv=None):
         return 2
     try:
         return run(args)
+    except ModuleNotFoundError as e:
+        # An extra that a command needs and did not check for itself: one line, not a traceback.
+        from . import _optional
+
+        top = (e.name or "").split(".")[0]
+        if top not in _optional.EXTRAS:
+            raise
+        print(_optional.message(top, "this pyctrl command"), file=sys.stderr)
+        return 1
     except BrokenPipeError:
         # The reader went away (pyctrl info | head): not an error of ours.
         # Point stdout at /dev/null so the interpreter's final flush is quiet.

@@ -178,7 +178,11 @@ def check_output_file(path, what):
 
 def _run_micro(args):
     from . import micro
+    from .. import _optional
 
+    if _optional.missing("fmpy"):  # its FMU step line
+        print(_optional.message("fmpy", "pyctrl bench micro"), file=sys.stderr)
+        return 2
     if args.output is not None:
         why = check_output_file(args.output, "pyctrl bench micro: --output")
         if why:

@@ -103,6 +103,11 @@ def check_config(cfg: Config) -> None:
     if unknown or not cfg.methods:
         raise M.BenchError(f"pyctrl bench coupling: unknown method(s) {', '.join(unknown) or '(none given)'}; "
                            f"known: {', '.join(M.METHODS)}")
+    from .. import _optional
+
+    if "fmu" in cfg.methods and _optional.missing("fmpy"):
+        raise M.BenchError(_optional.message("fmpy", "pyctrl bench coupling: method fmu") +
+                           "; or leave fmu out of --methods")
     if cfg.repeat < 1:
         raise M.BenchError(f"pyctrl bench coupling: --repeat must be >= 1, got {cfg.repeat}")
     if cfg.max_calls < 2:

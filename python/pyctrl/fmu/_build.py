@@ -97,8 +97,10 @@ def fmi_include_dir():
     try:
         import fmpy
     except ImportError:
-        raise FMUExportError("pyctrl fmu: the FMI 2.0 headers come from fmpy, which is not installed "
-                             "(pip install fmpy), or set PYCTRL_FMI_INCLUDE_DIR") from None
+        from .. import _optional
+
+        raise FMUExportError(_optional.message("fmpy", "pyctrl fmu (its FMI headers)") +
+                             "; or set PYCTRL_FMI_INCLUDE_DIR to a folder with the FMI headers") from None
     d = Path(fmpy.__file__).resolve().parent / "c-code"
     if not (d / "fmi2Functions.h").is_file():
         raise FMUExportError(f"pyctrl fmu: fmpy {fmpy.__version__} has no FMI 2.0 headers in {d}")

@@ -300,6 +300,11 @@ def _sweep(args, sweep, parse_period, t0):
 
             for p in periods:
                 check_warmup(args.warmup_days, p)
+        if args.dask is not None:
+            from .. import _optional
+
+            if _optional.missing("distributed"):
+                raise sweep.SettingsError(_optional.message("distributed", "--dask"))
         if args.plant == "modelica":
             from .modelica_plant import find_omc
 

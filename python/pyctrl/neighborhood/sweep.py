@@ -1035,7 +1035,9 @@ def _dispatch_dask(specs, dask, timeout, bar, stop):
     try:
         from distributed import Client
     except ImportError:
-        raise SettingsError("--dask needs the 'distributed' package (pip install distributed)") from None
+        from .. import _optional
+
+        raise SettingsError(_optional.message("distributed", "--dask")) from None
     if isinstance(dask, Client):
         client = dask
     else:
