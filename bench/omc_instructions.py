@@ -20,7 +20,8 @@ how much work the coupling adds, not exactly how long it takes; the timed runs o
 coupling` and `pyctrl bench calls` stay the measure of time.  The executables are compiled as
 the benchmark compiles them (pyctrl.bench.omc).
 
-Usage: python bench/omc_instructions.py [--models room,building,hydronic] [--output DIR]
+Usage: python bench/omc_instructions.py [--models room,building,hydronic] [--room-calls 10000,100000]
+                                         [--output DIR]
 Needs omc (tools/omc.sh or ../shared/tools/openmodelica) and valgrind.
 """
 import argparse
@@ -64,8 +65,20 @@ def instructions(ex, step, samples, folder):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--models", default="room,building,hydronic")
+    ap.add_argument("--room-calls", default="10000,100000", metavar="N1,N2,...",
+                    help="HysteresisRoom lengths in calls (default 10000,100000); each pair of neighbours "
+                         "gives a cost per call")
     ap.add_argument("--output", default="out/omc_instructions")
     args = ap.parse_args(argv)
+    try:
+        room_calls = tuple(int(n) for n in args.room_calls.split(","))
+    except ValueError:
+        room_calls = ()
+    if len(room_calls) < 2 or any(n < 2 for n in room_calls) or list(room_calls) != sorted(set(room_calls)):
+        print(f"omc_instructions: --room-calls must be two or more increasing whole numbers >= 2, got "
+              f"{args.room_calls!r}", file=sys.stderr)
+        return 2
+    PLAN["room"] = (PLAN["room"][0], room_calls)
     models = [m for m in args.models.split(",") if m]
     bad = [m for m in models if m not in PLAN]
     if bad:
@@ -78,30 +91,34 @@ def main(argv=None):
     folder.mkdir(parents=True, exist_ok=True)
     report = {"rtol": RTOL, "models": {}}
     for model in models:
-        step, (n1, n2) = PLAN[model]
+        step, lengths = PLAN[model]
         counts = {}
         for method in METHODS:
             ex = omc.compile_model(model, method, folder / "omc" / f"{model}_{method}", None, RTOL,
                                    log=lambda s: print(s, flush=True))
-            for n in (n1, n2):
+            for n in lengths:
                 t0 = time.perf_counter()
                 i, _, stats = instructions(ex, step, n, folder)
                 counts[(method, n)] = i
                 print(f"{model:9s} {method:11s} {n:7d} samples: {i:15,d} instructions "
                       f"({time.perf_counter() - t0:.0f} s under valgrind, {stats.get('time events', 0):.0f} "
                       f"time events)", flush=True)
-        loop = {m: counts[(m, n2)] - counts[(m, n1)] for m in METHODS}
-        extra = (loop["omc_pyctrl"] - loop["omc_native"]) / (n2 - n1)
-        row = {"step_s": step, "samples": [n1, n2],
-               "instructions": {f"{m} {n}": counts[(m, n)] for m in METHODS for n in (n1, n2)},
-               "loop_instructions": loop, "loop_ratio_pyctrl_over_native": loop["omc_pyctrl"] / loop["omc_native"],
-               "instructions_per_call_over_native": extra,
-               "start_instructions_over_native": (counts[("omc_pyctrl", n1)] - counts[("omc_native", n1)]
-                                                  - extra * n1)}
-        report["models"][model] = row
-        print(f"{model}: loop ratio omc_pyctrl/omc_native {row['loop_ratio_pyctrl_over_native']:.4f}, "
-              f"{extra:,.0f} instructions per call over omc_native, start-up "
-              f"{row['start_instructions_over_native'] / 1e6:,.0f} M instructions", flush=True)
+        pairs = []
+        for n1, n2 in zip(lengths, lengths[1:]):
+            loop = {m: counts[(m, n2)] - counts[(m, n1)] for m in METHODS}
+            extra = (loop["omc_pyctrl"] - loop["omc_native"]) / (n2 - n1)
+            pairs.append({"samples": [n1, n2], "loop_instructions": loop,
+                          "loop_ratio_pyctrl_over_native": loop["omc_pyctrl"] / loop["omc_native"],
+                          "instructions_per_call_over_native": extra,
+                          "start_instructions_over_native": (counts[("omc_pyctrl", n1)] -
+                                                             counts[("omc_native", n1)] - extra * n1)})
+            print(f"{model} {n1}->{n2}: loop ratio omc_pyctrl/omc_native "
+                  f"{pairs[-1]['loop_ratio_pyctrl_over_native']:.4f}, {extra:,.0f} instructions per call over "
+                  f"omc_native, start-up {pairs[-1]['start_instructions_over_native'] / 1e6:,.0f} M instructions",
+                  flush=True)
+        report["models"][model] = {"step_s": step, "samples": list(lengths),
+                                   "instructions": {f"{m} {n}": counts[(m, n)] for m in METHODS for n in lengths},
+                                   "pairs": pairs}
     (folder / "omc_instructions.json").write_text(json.dumps(report, indent=2))
     print(f"written {folder / 'omc_instructions.json'}")
     return 0
