@@ -183,6 +183,64 @@ def test_segfaulting_controller_is_named_with_target_and_time(tmp_path):
     assert _csv_times(out) == KEPT
 
 
+def _simulate_cli(out, controller, settings=None):
+    """`pyctrl simulate`, the same run as _args gives pyctrl-sim, in the pyctrl under test."""
+    from conftest import pyctrl_child_env
+
+    args = [sys.executable, "-c", "import sys; from pyctrl.cli import main; sys.exit(main())", "simulate", "room",
+            "--controller", controller, "--period", "900", "--stop-time", "86400", "--output", str(out)]
+    if settings is not None:
+        args += ["--settings", json.dumps(settings)]
+    return args, pyctrl_child_env()
+
+
+@pytest.mark.parametrize("ext", ["csv", "mat"])
+def test_os_exit_in_a_controller_under_pyctrl_simulate_fails_naming_target_and_time(tmp_path, ext):
+    """pyctrl simulate watches its run in a child as pyctrl-sim does (was: exit 0, silent, stale file)."""
+    out = tmp_path / f"r.{ext}"
+    out.write_bytes(b"the result of an earlier run")
+    args, env = _simulate_cli(out, M + "Exits", {"code": 0})
+    p = subprocess.run(args, cwd=tmp_path, capture_output=True, text=True, timeout=120, env=env)
+    assert p.returncode == 1, p.stderr
+    assert f"pyctrl simulate: controller {M}Exits ended the process (exit status 0" in p.stderr
+    assert "during the exchange at t=3600 s" in p.stderr
+    assert f"{out} holds the 4 rows up to t=2700 s" in p.stderr
+    assert (_mat_times(out) if ext == "mat" else _csv_times(out)) == KEPT, "the earlier result is replaced"
+    _no_temp_left(tmp_path)
+
+
+def test_segfaulting_controller_under_pyctrl_simulate_is_named_with_target_and_time(tmp_path):
+    out = tmp_path / "r.csv"
+    args, env = _simulate_cli(out, M + "Segfaults")
+    p = subprocess.run(args, cwd=tmp_path, capture_output=True, text=True, timeout=120, env=env)
+    assert p.returncode == 1, p.stderr
+    assert f"under controller {M}Segfaults was killed by signal {int(signal.SIGSEGV)}" in p.stderr
+    assert "during the exchange at t=3600 s" in p.stderr
+    assert _csv_times(out) == KEPT
+    _no_temp_left(tmp_path)
+
+
+def test_second_signal_stops_pyctrl_simulate_hard(tmp_path):
+    out, marker = tmp_path / "r.mat", tmp_path / "stubborn"
+    args, env = _simulate_cli(out, M + "IgnoresInterrupt", {"marker": str(marker)})
+    p = subprocess.Popen(args, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        _wait_for(marker, p)
+        p.send_signal(signal.SIGTERM)
+        time.sleep(2.0)  # a second signal within 0.2 s of the first counts as the same one
+        sent = time.monotonic()
+        p.send_signal(signal.SIGTERM)
+        _, err = p.communicate(timeout=60)
+        took = time.monotonic() - sent
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+    assert p.returncode == 130 and took < BOUND, err
+    assert _mat_times(out) == KEPT
+    _no_temp_left(tmp_path)
+
+
 # --------------------------------------------------------------- failed start
 
 @pytest.mark.parametrize("controller,settings,extra,status,message", [

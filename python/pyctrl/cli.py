@@ -147,6 +147,15 @@ def _simulate_configure(parser):
 
 
 def _simulate_run(args):
+    if not hasattr(os, "fork"):
+        return _simulate_here(args)
+    from ._supervise import supervised
+
+    return supervised(lambda: _simulate_here(args), model=args.model, controller=args.controller,
+                      output=None if args.output == "-" else args.output)
+
+
+def _simulate_here(args):
     import signal
 
     from .errors import SimulationError

@@ -42,6 +42,14 @@ void pyctrl_sim_request_stop(void);
 int pyctrl_sim_catch_signals(int flags);
 void pyctrl_sim_release_signals(void);
 int pyctrl_sim_signal_count(void);
+typedef struct pyctrl_sim_progress {
+    volatile int phase;
+    volatile int rows;
+    volatile double time;
+    volatile double last_row_time;
+} pyctrl_sim_progress;
+void pyctrl_sim_set_progress(pyctrl_sim_progress *progress);
+long pyctrl_sim_recover_output(const char *output, long pid, double *t_last);
 """
 
 #: pyctrl_sim_run's status for a run stopped by pyctrl_sim_request_stop() or a signal.
