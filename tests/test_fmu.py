@@ -414,3 +414,26 @@ def test_tunable_parameter_changes_the_plant_between_steps(room_fmu, tmp_path):
     assert fmu.getReal([vrs["T_a"]])[0] < base
     fmu.terminate()
     fmu.freeInstance()
+
+
+def test_a_parameter_outside_its_range_is_refused_by_the_fmu_as_by_pyctrl_sim(room_fmu, tmp_path):
+    """C_a = -1 went in and ended in a CVODE failure at the first step (issue 12); now fmi2SetReal refuses it."""
+    log = Log()
+    md, fmu, vrs = _slave(room_fmu, tmp_path)
+    fmu.instantiate(callbacks=log.callbacks)
+    fmu.setupExperiment(tolerance=1e-6)
+    with pytest.raises(FMICallException):
+        fmu.setReal([vrs["C_a"]], [-1.0])
+    assert "fmi2SetReal: parameter C_a (value reference" in log.text()
+    assert "= -1 is outside its range (0, inf) J/K (model room" in log.text()
+    with pytest.raises(FMICallException):
+        fmu.setReal([vrs["T_a_start"]], [1e6])
+    assert "T_a_start" in log.text() and "outside its range [-100, 200] degC" in log.text()
+    # A refused call changes nothing: the defaults stand, and the instance runs.
+    fmu.setReal([vrs["C_a"]], [2.0e6])
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.doStep(0.0, PERIOD)
+    assert 0.0 < fmu.getReal([vrs["T_a"]])[0] < 30.0
+    fmu.terminate()
+    fmu.freeInstance()

@@ -30,6 +30,7 @@
 #include "fmu_rules.h"
 #include "integrator.h"
 #include "pyctrl_model.h"
+#include "ranges.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -499,6 +500,19 @@ fmi2Status fmi2SetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t
             LOG_ERROR(c, "fmi2SetReal: %s (value reference %u) must be finite, got %g", v->name, (unsigned)vr[i],
                       value[i]);
             return fmi2Error;
+        }
+        if (v->causality == PYCTRL_PARAMETER) {
+            /* The ranges pyctrl-sim checks (ranges.h): a negative capacity would
+             * only show later, as a CVODE failure far from its cause. */
+            pyctrl_model_range r;
+            if (sim_range_of(c->m, v, &r) && !sim_range_contains(&r, value[i])) {
+                char text[80];
+                sim_range_text(&r, text, sizeof text);
+                LOG_ERROR(c, "fmi2SetReal: parameter %s (value reference %u) = %.17g is outside its range %s%s%s "
+                          "(model %s: %s)", v->name, (unsigned)vr[i], value[i], text, v->unit[0] ? " " : "",
+                          v->unit, c->m->name, v->description);
+                return fmi2Error;
+            }
         }
     }
     for (i = 0; i < nvr; i++) {

@@ -8,6 +8,7 @@
 #include "pyctrl_sim.h"
 
 #include "pyctrl_model.h"
+#include "ranges.h"
 #include "sim_internal.h"
 
 #include <math.h>

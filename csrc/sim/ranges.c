@@ -18,9 +18,7 @@
  *
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include "sim_internal.h"
-
-#include "pyctrl_model.h"
+#include "ranges.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -86,24 +84,4 @@ void sim_range_text(const pyctrl_model_range *r, char *buf, size_t cap)
     snprintf(lo, sizeof lo, "%g", r->min);
     snprintf(hi, sizeof hi, isinf(r->max) ? "inf" : "%g", r->max);
     snprintf(buf, cap, "%s%s, %s%s", r->min_open ? "(" : "[", lo, hi, isinf(r->max) ? ")" : "]");
-}
-
-int sim_check_parameters(const pyctrl_model *m, const double *p)
-{
-    int i;
-    for (i = 0; i < m->n_vars; i++) {
-        const pyctrl_model_var *v = &m->vars[i];
-        pyctrl_model_range r;
-        if (v->causality != PYCTRL_PARAMETER || !sim_range_of(m, v, &r)) {
-            continue;
-        }
-        if (!sim_range_contains(&r, p[v->index])) {
-            char text[80];
-            sim_range_text(&r, text, sizeof text);
-            sim_set_error("pyctrl-sim: --param %s=%.17g is outside its range %s%s%s (model %s: %s)", v->name,
-                          p[v->index], text, v->unit[0] ? " " : "", v->unit, m->name, v->description);
-            return -1;
-        }
-    }
-    return 0;
 }

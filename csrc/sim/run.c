@@ -26,6 +26,7 @@
 #include "integrator.h"
 #include "pyctrl.h"
 #include "pyctrl_model.h"
+#include "ranges.h"
 #include "sim_internal.h"
 #include "state_file.h"
 
@@ -869,4 +870,25 @@ cleanup:
         pyctrl_sim_result_free(r);
     }
     return rc;
+}
+
+/* Called before a run: a parameter outside its range (ranges.h) is named here, not by CVODE later. */
+int sim_check_parameters(const pyctrl_model *m, const double *p)
+{
+    int i;
+    for (i = 0; i < m->n_vars; i++) {
+        const pyctrl_model_var *v = &m->vars[i];
+        pyctrl_model_range r;
+        if (v->causality != PYCTRL_PARAMETER || !sim_range_of(m, v, &r)) {
+            continue;
+        }
+        if (!sim_range_contains(&r, p[v->index])) {
+            char text[80];
+            sim_range_text(&r, text, sizeof text);
+            sim_set_error("pyctrl-sim: --param %s=%.17g is outside its range %s%s%s (model %s: %s)", v->name,
+                          p[v->index], text, v->unit[0] ? " " : "", v->unit, m->name, v->description);
+            return -1;
+        }
+    }
+    return 0;
 }

@@ -94,17 +94,9 @@ long sim_writer_emergency_close(void);
 /* The final path of the open writer, or NULL. */
 const char *sim_writer_active_path(void);
 
-/* ---- ranges.c: allowed values of parameters and commands ---- */
+/* ---- run.c: allowed values (ranges.h) ---- */
 
 struct pyctrl_model;
-struct pyctrl_model_var;
-struct pyctrl_model_range;
-/* The range of v (the model's row, else its unit's default); 0 if any
- * finite value goes. */
-int sim_range_of(const struct pyctrl_model *m, const struct pyctrl_model_var *v, struct pyctrl_model_range *out);
-int sim_range_contains(const struct pyctrl_model_range *r, double x);
-/* "[0, 1]", "(0, inf]" */
-void sim_range_text(const struct pyctrl_model_range *r, char *buf, size_t cap);
 /* -1 with sim_set_error() naming the first parameter outside its range. */
 int sim_check_parameters(const struct pyctrl_model *m, const double *p);
 
