@@ -103,17 +103,16 @@ class Result:
 
     def to_csv(self, file):
         """Write the table as CSV (header line of names, values with full precision)."""
-        close = False
         if isinstance(file, (str, os.PathLike)):
-            file = open(file, "w", encoding="utf-8", newline="")
-            close = True
-        try:
-            file.write(",".join(self.names) + "\n")
-            for row in self.data:
-                file.write(",".join(repr(float(v)) for v in row) + "\n")
-        finally:
-            if close:
-                file.close()
+            from ._atomic import replacing
+
+            # A path is replaced only once the whole table is written.
+            with replacing(file, "w", encoding="utf-8", newline="") as f:
+                self.to_csv(f)
+            return
+        file.write(",".join(self.names) + "\n")
+        for row in self.data:
+            file.write(",".join(repr(float(v)) for v in row) + "\n")
 
     def __repr__(self):
         return f"Result({len(self)} rows x {len(self.names)} columns: {', '.join(self.names)})"

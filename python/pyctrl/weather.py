@@ -596,7 +596,9 @@ def write_mos(path, data: Weather, city: str = "synthetic") -> None:
     placeholder = [0.0] * 30
     placeholder[3:8] = [80.0, 101325.0, 0.0, 0.0, 300.0]           # C4 RH, C5 p, C6-7 extraterrestrial, C8 IR
     placeholder[11:30] = [0, 0, 0, 0, 0, 3.0, 5, 5, 777.7, 77777, 9, 999999999, 10, 0.1, 0, 88, 0.2, 0, 0]
-    with open(path, "w", encoding="ascii") as f:
+    from ._atomic import replacing
+
+    with replacing(path, "w", encoding="ascii") as f:
         f.write("#1\n")
         f.write(f"double tab1({n},30)\n")
         f.write(f"#LOCATION,{city},,,pyctrl,000000,{data.latitude:.5f},{data.longitude:.5f},{data.time_zone:.1f},0.0\n")

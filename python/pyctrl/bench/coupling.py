@@ -165,7 +165,9 @@ def _export_fmus(cfg: Config, folder: Path) -> Dict[str, tuple]:
 
 
 def _write_trajectory(path: Path, traj: M.Trajectory) -> None:
-    with open(path, "w", newline="", encoding="ascii") as f:
+    from .._atomic import replacing
+
+    with replacing(path, "w", encoding="ascii", newline="") as f:
         w = csv.writer(f)
         n = traj.T.shape[1]
         w.writerow(["time"] + [f"T{z}" for z in range(1, n + 1)] + [f"y{z}" for z in range(1, n + 1)])
@@ -256,7 +258,9 @@ def run(cfg: Config) -> dict:
                for k in ("init_s", "loop_s", "event_s", "run_s", "cpu_s")},
         })
     rows.sort(key=lambda r: (cfg.models.index(r["model"]), r["step_s"], cfg.methods.index(r["method"])))
-    with open(cfg.output / "coupling.csv", "w", newline="", encoding="ascii") as f:
+    from .._atomic import replacing, write_json
+
+    with replacing(cfg.output / "coupling.csv", "w", encoding="ascii", newline="") as f:
         w = csv.DictWriter(f, fieldnames=CSV_COLUMNS)
         w.writeheader()
         for r in rows:
@@ -298,8 +302,7 @@ def run(cfg: Config) -> dict:
         "agreement_with_native": agreement,
         "labels": {n: M.METHODS[n].label for n in cfg.methods},
     }
-    with open(cfg.output / "coupling.json", "w", encoding="utf-8") as f:
-        json.dump(report, f, indent=2)
+    write_json(cfg.output / "coupling.json", report)
 
     from . import plots
 

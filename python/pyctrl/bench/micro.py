@@ -295,8 +295,9 @@ def run(calls=100000, slow_calls=30, pingpong_calls=2000, repeat=3, workdir=None
         "loadavg_at_end": list(os.getloadavg()),
     }
     if output is not None:
-        with open(output, "w", encoding="utf-8") as fh:
-            json.dump(report, fh, indent=2)
+        from .._atomic import write_json
+
+        write_json(output, report)
     return report
 
 

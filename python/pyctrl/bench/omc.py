@@ -492,7 +492,9 @@ def per_call(calls: List[int], step: float, folder: Path, methods=METHOD_NAMES, 
                          "max_dT_K_vs_native": float(np.max(np.abs(finals[name] - finals["omc_native"])))})
     report = {"model": "room (PyCtrl.Examples.HysteresisRoom)", "step_s": step, "repeat": repeat, "rtol": rtol,
               "results": rows, "skipped": skipped, "loadavg_at_end": list(os.getloadavg())}
-    (folder / "calls.json").write_text(json.dumps(report, indent=2))
+    from .._atomic import write_json
+
+    write_json(folder / "calls.json", report)
     return report
 
 

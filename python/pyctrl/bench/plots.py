@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .. import _atomic
+
 STYLE = {
     "native": dict(color="tab:blue", marker="o"),
     "pyctrl": dict(color="tab:green", marker="s"),
@@ -71,7 +73,7 @@ def coupling_plots(report: dict, folder: Path, prefix: str = "coupling_") -> lis
                                  f"extrapolated linearly to {cfg['days']:g} days", fontsize=7)
         fig.tight_layout(rect=(0, 0.03, 1, 1))
         path = Path(folder) / f"{prefix}{model}.png"
-        fig.savefig(path, dpi=120)
+        _atomic.savefig(fig, path, dpi=120)
         plt.close(fig)
         paths.append(path)
     return paths
@@ -112,7 +114,7 @@ def figure1(data: dict, path: Path, days: float) -> Path:
     ax_q.set_xlim(0, days)
     ax_q.legend(fontsize=7, loc="upper right")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    _atomic.savefig(fig, path, dpi=120)
     plt.close(fig)
     return Path(path)
 

@@ -153,7 +153,9 @@ def write_scenario(directory, start, T_out, P_load, P_pv_avail, *, step=60.0, pe
             [f"{name}[{k}]" for k in range(1, n + 1)]
         blocks.append(block)
     table = np.hstack(blocks)
-    with (d / "profiles.csv").open("w") as f:
+    from .._atomic import replacing, write_text
+
+    with replacing(d / "profiles.csv", "w") as f:
         f.write(",".join(header) + "\n")
         for row in table:
             f.write(",".join(repr(float(v)) for v in row) + "\n")
@@ -161,5 +163,5 @@ def write_scenario(directory, start, T_out, P_load, P_pv_avail, *, step=60.0, pe
             "step": float(step), "n_dwellings": n, "seed": seed, "weather": "synthetic",
             "latitude": 50.8, "longitude": 4.36}
     meta.update(extra or {})
-    (d / "scenario.json").write_text(json.dumps(meta, indent=1))
+    write_text(d / "scenario.json", json.dumps(meta, indent=1))
     return d
