@@ -379,6 +379,16 @@ def test_state_get_set_serialise_round_trip(built, tmp_path, name):
     fresh.terminate()
     fresh.freeInstance()
 
+    # FMI lets a state be set right after instantiation, with no initialisation (fmusim's
+    # --initial-fmu-state-file does so): the controller is made then, from this instance's strings.
+    _, bare, _ = _slave(built[name], tmp_path, name="bare")
+    bare.instantiate()
+    state = (bare.deserializeFMUState if three else bare.deSerializeFMUstate)(blob)
+    (bare.setFMUState if three else bare.setFMUstate)(state)
+    assert run(bare, 4, 4) == first, "a serialised state restored into an instance never initialised"
+    bare.terminate()
+    bare.freeInstance()
+
 
 def test_a_function_target_says_it_cannot_save_state(built, tmp_path):
     log = Log()
@@ -683,3 +693,14 @@ def test_cli_export_controller_and_its_errors(tmp_path):
         assert not (tmp_path / "bad.fmu").exists()
     with pytest.raises(FMUExportError, match="must end in .fmu"):
         export_controller("hysteresis", tmp_path / "x.zip", nu=1, ny=1)
+
+
+@pytest.mark.parametrize("kind", ["KeyboardInterrupt", "SystemExit"])
+def test_a_constructor_raising_an_exit_or_interrupt_is_an_export_error(tmp_path, kind):
+    """Found running the export by hand: these two escaped as a traceback and exit status 130."""
+    from pyctrl.fmu import FMUExportError, export_controller
+
+    with pytest.raises(FMUExportError, match=f"cannot create controller 'pyctrl_fixtures.faulty:InitRaises'.*{kind}"):
+        export_controller("pyctrl_fixtures.faulty:InitRaises", tmp_path / "x.fmu", nu=1, ny=1,
+                          settings=f'{{"kind": "{kind}"}}')
+    assert not (tmp_path / "x.fmu").exists()

@@ -368,6 +368,7 @@ int ctrl_core_get_state(ctrl_core *core, ctrl_state **out)
         core->log(core->log_env, 1, "pyctrl FMU: out of memory saving the state");
         return -1;
     }
+    s->t_start = core->t_start;
     s->now = core->now;
     s->next_k = core->next_k;
     s->started = core->started;
@@ -389,10 +390,14 @@ int ctrl_core_get_state(ctrl_core *core, ctrl_state **out)
 int ctrl_core_set_state(ctrl_core *core, const ctrl_state *s)
 {
     char msg[16384];
+    int made = 0;
     if (s->started && !core->started) {
-        core->log(core->log_env, 1, "pyctrl FMU: this state was saved after initialisation; finish initialising "
-                                    "the instance before restoring it");
-        return -1;
+        /* A running state into an instance that was not initialised (FMI allows
+         * fmi2SetFMUstate right after instantiation; fmusim restores so): make
+         * the controller from this instance's target and settings first. */
+        if (ctrl_core_start(core, s->t_start) != 0)
+            return -1;
+        made = 1;
     }
     if (!s->started && core->started) {
         /* Back to before initialisation: the controller is made again later. */
@@ -400,8 +405,12 @@ int ctrl_core_set_state(ctrl_core *core, const ctrl_state *s)
     } else if (s->started && api.set_state(core->c, s->blob, s->blob_size) != 0) {
         snprintf(msg, sizeof msg, "%s", api.last_error());
         core->log(core->log_env, 1, msg);
+        if (made)
+            ctrl_core_reset(core); /* as it was: not initialised */
         return -1;
     }
+    if (s->started)
+        core->t_start = s->t_start;
     core->now = s->now;
     core->next_k = s->next_k;
     memcpy(core->u, s->u, sizeof core->u);
@@ -422,11 +431,13 @@ void ctrl_state_free(ctrl_state *s)
 
 /* Serialised: magic, GUID (a state belongs to one FMU), nu, ny,
  * now, next_k, started, u, y, blob size, blob; numbers in this machine's byte order. */
-static const char magic[8] = {'P', 'Y', 'C', 'T', 'S', 'T', '0', '1'};
+/* 02: t_start added after the GUID's counts. */
+static const char magic[8] = {'P', 'Y', 'C', 'T', 'S', 'T', '0', '2'};
 
 size_t ctrl_state_size(const ctrl_state *s)
 {
-    return sizeof magic + sizeof CTRL_GUID + 2 * sizeof(int32_t) + sizeof(double) + sizeof(int64_t) + sizeof(int32_t) +
+    return sizeof magic + sizeof CTRL_GUID + 2 * sizeof(int32_t) + 2 * sizeof(double) + sizeof(int64_t) +
+           sizeof(int32_t) +
            sizeof s->u + sizeof s->y + sizeof(uint64_t) + s->blob_size;
 }
 
@@ -444,6 +455,7 @@ void ctrl_state_write(const ctrl_state *s, unsigned char *buf)
     buf += sizeof CTRL_GUID;
     PUT(buf, nu);
     PUT(buf, ny);
+    PUT(buf, s->t_start);
     PUT(buf, s->now);
     PUT(buf, k);
     PUT(buf, started);
@@ -460,7 +472,7 @@ int ctrl_state_read(ctrl_core *core, const unsigned char *buf, size_t size, ctrl
 {
     int32_t nu, ny, started;
     int64_t k;
-    double now;
+    double t_start, now;
     uint64_t n;
     const size_t head = ctrl_state_size(&(ctrl_state){0});
     ctrl_state *s;
@@ -478,6 +490,7 @@ int ctrl_state_read(ctrl_core *core, const unsigned char *buf, size_t size, ctrl
     }
     GET(buf, nu);
     GET(buf, ny);
+    GET(buf, t_start);
     GET(buf, now);
     GET(buf, k);
     GET(buf, started);
@@ -493,6 +506,7 @@ int ctrl_state_read(ctrl_core *core, const unsigned char *buf, size_t size, ctrl
         free(s);
         return -1;
     }
+    s->t_start = t_start;
     s->now = now;
     s->next_k = k;
     s->started = started;

@@ -75,6 +75,7 @@ int ctrl_core_step(ctrl_core *core, double t, double h);
 /* A saved FMU state: the sampling position, inputs, outputs and the
  * controller's own state (libpyctrl's bytes). */
 typedef struct ctrl_state {
+    double t_start; /* the first sample instant: a fresh instance restored from this state needs it */
     double now;
     long long next_k;
     int started;

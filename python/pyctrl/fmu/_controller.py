@@ -110,7 +110,9 @@ def _probe(target, settings, nu, ny):
 
     try:
         loaded = load(target, settings, nu, ny)
-    except Exception as e:
+    except (Exception, KeyboardInterrupt, SystemExit) as e:
+        # A constructor that raises KeyboardInterrupt or SystemExit is a controller that cannot be
+        # made, like any other exception (the FMU reports it the same way): one line, no traceback.
         text = format_exception(e).strip().splitlines()
         raise FMUExportError(f"pyctrl fmu: cannot create controller {target!r} (nu={nu}, ny={ny}): "
                              f"{text[-1] if text else type(e).__name__}") from None
@@ -120,7 +122,7 @@ def _probe(target, settings, nu, ny):
         if loaded.close is not None:
             try:
                 loaded.close()
-            except Exception:  # the probe's close() failing says nothing about the FMU
+            except (Exception, KeyboardInterrupt, SystemExit):  # the probe's close() says nothing about the FMU
                 pass
     return reason
 
