@@ -147,7 +147,8 @@ def _simulate_configure(parser):
 
 
 def _simulate_run(args):
-    if not hasattr(os, "fork"):
+    # PYCTRL_SIM_NO_SUPERVISOR=1 runs in this process, as it does for pyctrl-sim (e.g. under a debugger).
+    if not hasattr(os, "fork") or os.environ.get("PYCTRL_SIM_NO_SUPERVISOR") == "1":
         return _simulate_here(args)
     from ._supervise import supervised
 
