@@ -704,3 +704,22 @@ def test_a_constructor_raising_an_exit_or_interrupt_is_an_export_error(tmp_path,
         export_controller("pyctrl_fixtures.faulty:InitRaises", tmp_path / "x.fmu", nu=1, ny=1,
                           settings=f'{{"kind": "{kind}"}}')
     assert not (tmp_path / "x.fmu").exists()
+
+
+def test_a_controller_holding_the_gil_through_the_fmu_reports_its_hold(tmp_path):
+    """The one fault fixture with two outputs (HoldsGILReport): the steps go on, y2 says how long the hold was."""
+    made = export_controller("pyctrl_fixtures.faulty:HoldsGILReport", tmp_path / "gil.fmu", nu=1, ny=2,
+                             settings='{"seconds": 0.05, "fail_at": 120}', inputs="T", outputs="on,held")
+    assert validate_fmu(str(made.path)) == []
+    md, fmu, vr = _slave(made, tmp_path, name="gil")
+    _start(fmu)
+    rows = []
+    for k in range(4):
+        _set(fmu, [vr["T"]], [19.0])
+        _step(fmu, 60.0 * k, 60.0)
+        rows.append(_get(fmu, [vr["on"], vr["held"]]))
+    fmu.terminate()
+    fmu.freeInstance()
+    assert [r[0] for r in rows] == [1.0] * 4  # 19 degC < 20: heating at every step
+    assert rows[0][1] == rows[1][1] == 0.0  # before fail_at
+    assert rows[2][1] >= 0.045 and rows[3][1] == rows[2][1]  # held once, at t = 120 s, for about 0.05 s
