@@ -187,7 +187,7 @@ def test_cli_export(tmp_path):
     assert Path(proc.stdout.strip()) == out.resolve() and validate_fmu(str(out)) == []
     bad = subprocess.run([sys.executable, "-m", "pyctrl.cli", "fmu", "export", "nosuch", "--output",
                           str(tmp_path / "n.fmu")], capture_output=True, text=True, env=env, timeout=300)
-    assert bad.returncode == 1 and "unknown model" in bad.stderr
+    assert bad.returncode == 2 and "unknown model" in bad.stderr  # bad input: 2, as everywhere
 
 
 def _writable_by_us(folder):
@@ -226,7 +226,7 @@ def test_cli_refuses_a_bad_model_or_output_before_compiling(tmp_path):
             proc = subprocess.run([sys.executable, "-m", "pyctrl.cli", "fmu", "export", *args], capture_output=True,
                                   text=True, env=env, timeout=120)
             lines = proc.stderr.strip().splitlines()
-            assert proc.returncode == 1 and len(lines) == 1 and says in lines[0], (args, proc.stderr)
+            assert proc.returncode == 2 and len(lines) == 1 and says in lines[0], (args, proc.stderr)
             assert "compiler" not in proc.stderr
     finally:
         (tmp_path / "locked").chmod(0o700)

@@ -678,17 +678,19 @@ def test_cli_export_controller_and_its_errors(tmp_path):
                         capture_output=True, text=True, timeout=300, env=env)
     assert ok.returncode == 0, ok.stderr
     assert ok.stdout.strip() == str(tmp_path / "h.fmu") and validate_fmu(str(tmp_path / "h.fmu")) == []
-    for args, text in (
-            (["nosuch.module:X", "--nu", "1", "--ny", "1"], "cannot create controller 'nosuch.module:X'"),
-            (["hysteresis", "--nu", "1", "--ny", "1", "--settings", "[1]"], "settings must be a JSON object"),
-            (["hysteresis", "--nu", "1", "--ny", "1", "--inputs", "a,b"], "--inputs names 2 variables"),
-            (["hysteresis", "--nu", "1", "--ny", "1", "--outputs", "time"], "'time' is used twice"),
-            (["hysteresis", "--nu", "-1", "--ny", "1"], "--nu must be a whole number"),
-            (["hysteresis", "--nu", "1", "--ny", "1", "--sample-period", "0"], "--sample-period must be"),
+    # A controller that cannot be made is 1 (as in pyctrl-sim); bad input, settings included, is 2.
+    for args, text, status in (
+            (["nosuch.module:X", "--nu", "1", "--ny", "1"], "cannot create controller 'nosuch.module:X'", 1),
+            (["hysteresis", "--nu", "1", "--ny", "1", "--settings", "[1]"], "settings must be a JSON object", 2),
+            (["hysteresis", "--nu", "1", "--ny", "1", "--settings", '{"lo": 1}'], "unknown setting(s) 'lo'", 2),
+            (["hysteresis", "--nu", "1", "--ny", "1", "--inputs", "a,b"], "--inputs names 2 variables", 2),
+            (["hysteresis", "--nu", "1", "--ny", "1", "--outputs", "time"], "'time' is used twice", 2),
+            (["hysteresis", "--nu", "-1", "--ny", "1"], "--nu must be a whole number", 2),
+            (["hysteresis", "--nu", "1", "--ny", "1", "--sample-period", "0"], "--sample-period must be", 2),
     ):
         p = subprocess.run(cmd + args + ["-o", str(tmp_path / "bad.fmu")], capture_output=True, text=True,
                            timeout=300, env=env)
-        assert p.returncode == 1 and text in p.stderr, (args, p.stderr)
+        assert p.returncode == status and text in p.stderr, (args, p.stderr)
         assert "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr
         assert not (tmp_path / "bad.fmu").exists()
     with pytest.raises(FMUExportError, match="must end in .fmu"):

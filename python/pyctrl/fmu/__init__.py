@@ -26,10 +26,10 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-from ._build import FMUExportError, build, check_output, platform_folder
+from ._build import FMUArgumentError, FMUExportError, build, check_output, platform_folder
 from ._controller import ControllerFMU, export_controller
 
-__all__ = ["export_fmu", "export_controller", "ControllerFMU", "FMUExportError"]
+__all__ = ["export_fmu", "export_controller", "ControllerFMU", "FMUExportError", "FMUArgumentError"]
 
 
 def export_fmu(model, path, *, start_time=0.0, stop_time=604800.0, step_size=900.0, tolerance=1e-6,
@@ -66,9 +66,9 @@ def export_fmu(model, path, *, start_time=0.0, stop_time=604800.0, step_size=900
     for name, value in (("start_time", start_time), ("stop_time", stop_time), ("step_size", step_size),
                         ("tolerance", tolerance)):
         if not isinstance(value, (int, float)) or value != value or value in (float("inf"), float("-inf")):
-            raise FMUExportError(f"pyctrl fmu: {name} must be a finite number, got {value!r}")
+            raise FMUArgumentError(f"pyctrl fmu: {name} must be a finite number, got {value!r}")
     if not stop_time > start_time or not step_size > 0 or not tolerance > 0:
-        raise FMUExportError(f"pyctrl fmu: need stop_time > start_time, step_size > 0 and tolerance > 0, got "
+        raise FMUArgumentError(f"pyctrl fmu: need stop_time > start_time, step_size > 0 and tolerance > 0, got "
                              f"{start_time}, {stop_time}, {step_size}, {tolerance}")
 
     with tempfile.TemporaryDirectory(prefix="pyctrl-fmu-") as tmp:

@@ -52,6 +52,10 @@ class FMUExportError(PyctrlError, RuntimeError):
     """An FMU could not be built: a missing compiler, header or library, or a compiler error."""
 
 
+class FMUArgumentError(FMUExportError):
+    """A bad argument of an export (model, output path, sizes, names, settings): exit 2 on the command line."""
+
+
 def platform_folder():
     """The FMI 2.0 binaries/ subfolder for this machine."""
     bits = "64" if sys.maxsize > 2 ** 32 else "32"
@@ -197,7 +201,7 @@ def check_model(model, root=None):
     """Refuse an unknown model name before compiling (see :func:`registered_models`)."""
     names = registered_models(root if root is not None else source_root())
     if names is not None and model not in names:
-        raise FMUExportError(f"pyctrl fmu: unknown model \"{model}\" (known: {', '.join(names)}; see "
+        raise FMUArgumentError(f"pyctrl fmu: unknown model \"{model}\" (known: {', '.join(names)}; see "
                              f"pyctrl-sim --list-models)")
 
 
@@ -210,14 +214,14 @@ def check_output(path, keep_build=None):
     """
     path = Path(path)
     if path.suffix != ".fmu":
-        raise FMUExportError(f"pyctrl fmu: the output file must end in .fmu, got {path.name!r}")
+        raise FMUArgumentError(f"pyctrl fmu: the output file must end in .fmu, got {path.name!r}")
     if path.is_dir():
-        raise FMUExportError(f"pyctrl fmu: the output {path} is a folder; give a file name ending in .fmu")
+        raise FMUArgumentError(f"pyctrl fmu: the output {path} is a folder; give a file name ending in .fmu")
     _writable_folder(path.parent, f"the folder of {path}")
     if keep_build is not None:
         keep = Path(keep_build).expanduser().resolve()
         if keep.exists() or keep.is_symlink():
-            raise FMUExportError(f"pyctrl fmu: --keep-build {keep} exists; give a folder that does not exist yet")
+            raise FMUArgumentError(f"pyctrl fmu: --keep-build {keep} exists; give a folder that does not exist yet")
         _writable_folder(keep.parent, f"the folder of --keep-build {keep}")
 
 
@@ -226,17 +230,17 @@ def _writable_folder(folder, what):
     for part in [folder, *folder.parents]:
         if part.exists():
             if not part.is_dir():
-                raise FMUExportError(f"pyctrl fmu: {what} cannot be made: {part} is a file, not a folder")
+                raise FMUArgumentError(f"pyctrl fmu: {what} cannot be made: {part} is a file, not a folder")
             break
     if not folder.is_dir():
-        raise FMUExportError(f"pyctrl fmu: {what} does not exist; create it first")
+        raise FMUArgumentError(f"pyctrl fmu: {what} does not exist; create it first")
     # Trying is the only sure test (root ignores permission bits, a read-only mount does not).
     try:
         fd, probe = tempfile.mkstemp(dir=folder, prefix=".pyctrl-fmu-", suffix=".probe")
         os.close(fd)
         os.unlink(probe)
     except OSError as e:
-        raise FMUExportError(f"pyctrl fmu: {what} is not writable: {e.strerror or e}") from None
+        raise FMUArgumentError(f"pyctrl fmu: {what} is not writable: {e.strerror or e}") from None
 
 
 # ------------------------------------------------------------------ building

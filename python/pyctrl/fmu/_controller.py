@@ -32,7 +32,7 @@ from xml.sax.saxutils import quoteattr
 
 from .. import _paths
 from ..targets import BUILTINS, parse_settings, registered, resolve
-from ._build import FMUExportError, _run, check_output, fmi_include_dir, platform_folder, source_root
+from ._build import FMUArgumentError, FMUExportError, _run, check_output, fmi_include_dir, platform_folder, source_root
 
 #: Names of the two string parameters (value references nu+ny and nu+ny+1).
 TARGET_PARAMETER = "pyctrl_target"
@@ -63,39 +63,39 @@ def _names(given, n, prefix, what):
         return [f"{prefix}{i + 1}" for i in range(n)]
     names = [s.strip() for s in given] if not isinstance(given, str) else [s.strip() for s in given.split(",")]
     if len(names) != n:
-        raise FMUExportError(f"pyctrl fmu: --{what} names {len(names)} variables ({', '.join(names)}) but "
+        raise FMUArgumentError(f"pyctrl fmu: --{what} names {len(names)} variables ({', '.join(names)}) but "
                              f"--{'nu' if what == 'inputs' else 'ny'} is {n}")
     for name in names:
         if not _NAME.match(name):
-            raise FMUExportError(f"pyctrl fmu: --{what}: {name!r} is not a variable name (letters, digits, '_', "
+            raise FMUArgumentError(f"pyctrl fmu: --{what}: {name!r} is not a variable name (letters, digits, '_', "
                                  f"'.', starting with a letter or '_')")
     return names
 
 
 def _check_request(target, nu, ny, settings, inputs, outputs, sample_period, fmi_version):
     if not isinstance(target, str) or not target.strip():
-        raise FMUExportError("pyctrl fmu: the controller target is empty; give 'package.module:Name' or a "
+        raise FMUArgumentError("pyctrl fmu: the controller target is empty; give 'package.module:Name' or a "
                              f"registered name ({', '.join(sorted(BUILTINS))})")
     for name, n in (("nu", nu), ("ny", ny)):
         if not isinstance(n, int) or isinstance(n, bool) or not 0 <= n <= _MAX_SIZE:
-            raise FMUExportError(f"pyctrl fmu: --{name} must be a whole number from 0 to {_MAX_SIZE}, got {n!r}")
+            raise FMUArgumentError(f"pyctrl fmu: --{name} must be a whole number from 0 to {_MAX_SIZE}, got {n!r}")
     if fmi_version not in (2, 3):
-        raise FMUExportError(f"pyctrl fmu: --fmi must be 2 or 3, got {fmi_version!r}")
+        raise FMUArgumentError(f"pyctrl fmu: --fmi must be 2 or 3, got {fmi_version!r}")
     if sample_period is not None and (not isinstance(sample_period, (int, float)) or not math.isfinite(sample_period)
                                       or sample_period <= 0):
-        raise FMUExportError(f"pyctrl fmu: --sample-period must be a finite number of seconds > 0, got "
+        raise FMUArgumentError(f"pyctrl fmu: --sample-period must be a finite number of seconds > 0, got "
                              f"{sample_period!r}")
     try:
         parsed = parse_settings(settings)
     except Exception as e:
-        raise FMUExportError(f"pyctrl fmu: --settings: {e}") from None
+        raise FMUArgumentError(f"pyctrl fmu: --settings: {e}") from None
     ins = _names(inputs, nu, "u", "inputs")
     outs = _names(outputs, ny, "y", "outputs")
     seen = {}
     # "time": FMI 3's independent variable (kept free in both versions, so one set of names fits both).
     for name in ins + outs + [TARGET_PARAMETER, SETTINGS_PARAMETER, "time"]:
         if name in seen:
-            raise FMUExportError(f"pyctrl fmu: the variable name {name!r} is used twice (inputs, outputs, "
+            raise FMUArgumentError(f"pyctrl fmu: the variable name {name!r} is used twice (inputs, outputs, "
                                  f"{TARGET_PARAMETER}, {SETTINGS_PARAMETER} and time must all differ)")
         seen[name] = True
     return parsed, ins, outs
@@ -113,8 +113,13 @@ def _probe(target, settings, nu, ny):
     except (Exception, KeyboardInterrupt, SystemExit) as e:
         # A constructor that raises KeyboardInterrupt or SystemExit is a controller that cannot be
         # made, like any other exception (the FMU reports it the same way): one line, no traceback.
+        from ..errors import SettingsError
+
         text = format_exception(e).strip().splitlines()
-        raise FMUExportError(f"pyctrl fmu: cannot create controller {target!r} (nu={nu}, ny={ny}): "
+        # Settings the controller refuses are a bad argument (exit 2), as in pyctrl-sim; any other
+        # failure to make it is the controller's (exit 1).
+        error = FMUArgumentError if isinstance(e, SettingsError) else FMUExportError
+        raise error(f"pyctrl fmu: cannot create controller {target!r} (nu={nu}, ny={ny}): "
                              f"{text[-1] if text else type(e).__name__}") from None
     try:
         reason = check(loaded.exchange)

@@ -46,11 +46,14 @@ def _configure(parser):
 def _run(args):
     if args.fmu_command == "export-controller":
         return _run_controller(args)
-    from . import FMUExportError, export_fmu
+    from . import FMUArgumentError, FMUExportError, export_fmu
 
     try:
         path = export_fmu(args.model, args.output, start_time=args.start_time, stop_time=args.stop_time,
                           step_size=args.step, tolerance=args.rtol, keep_build=args.keep_build)
+    except FMUArgumentError as e:  # bad input, said before any compiling
+        print(e, file=sys.stderr)
+        return 2
     except FMUExportError as e:
         print(e, file=sys.stderr)
         return 1
@@ -62,12 +65,15 @@ def _run(args):
 
 
 def _run_controller(args):
-    from . import FMUExportError, export_controller
+    from . import FMUArgumentError, FMUExportError, export_controller
 
     try:
         made = export_controller(args.target, args.output, nu=args.nu, ny=args.ny, settings=args.settings,
                                  inputs=args.inputs, outputs=args.outputs, sample_period=args.sample_period,
                                  fmi_version=args.fmi, keep_build=args.keep_build)
+    except FMUArgumentError as e:
+        print(e, file=sys.stderr)
+        return 2
     except FMUExportError as e:
         print(e, file=sys.stderr)
         return 1
