@@ -15,6 +15,11 @@ included) and reports
   loop ratio  (I(2 days) - I(1 day)) of omc_pyctrl over the same of omc_native: the ratio of
               the loop's instructions, the initialisation cancelling out (building, hydronic).
 
+Keep the lengths long (the defaults): omc's garbage collector runs in lumps of millions of
+instructions, so over a few thousand calls the difference can come out at any sign (200 -> 2000
+-> 4000 room calls gave +5,483 and then -11,605 instructions per call); from 10^4 calls on the
+lumps average out (5,823 from 10^4 to 10^5, 6,256 from 10^5 to 10^6).
+
 An instruction is not a fixed time (cache misses, branch mispredictions), so these figures say
 how much work the coupling adds, not exactly how long it takes; the timed runs of `pyctrl bench
 coupling` and `pyctrl bench calls` stay the measure of time.  The executables are compiled as
@@ -78,7 +83,7 @@ def main(argv=None):
         print(f"omc_instructions: --room-calls must be two or more increasing whole numbers >= 2, got "
               f"{args.room_calls!r}", file=sys.stderr)
         return 2
-    PLAN["room"] = (PLAN["room"][0], room_calls)
+    plan = dict(PLAN, room=(PLAN["room"][0], room_calls))
     models = [m for m in args.models.split(",") if m]
     bad = [m for m in models if m not in PLAN]
     if bad:
@@ -91,7 +96,7 @@ def main(argv=None):
     folder.mkdir(parents=True, exist_ok=True)
     report = {"rtol": RTOL, "models": {}}
     for model in models:
-        step, lengths = PLAN[model]
+        step, lengths = plan[model]
         counts = {}
         for method in METHODS:
             ex = omc.compile_model(model, method, folder / "omc" / f"{model}_{method}", None, RTOL,

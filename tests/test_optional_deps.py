@@ -102,3 +102,16 @@ def test_a_late_import_of_an_extra_is_one_line_too(monkeypatch, capsys):
     monkeypatch.setattr(cli, "build_parser", lambda: p)
     with pytest.raises(ModuleNotFoundError):  # not an extra: a bug, shown as one
         cli.main([])
+
+
+def test_the_extras_named_in_messages_are_the_ones_pyproject_declares():
+    """pyproject.toml is where the extras are defined; the messages must name what it installs."""
+    import tomllib
+    from pathlib import Path
+
+    from pyctrl import _optional
+
+    pyproject = Path(__file__).resolve().parents[1] / "pyproject.toml"
+    extras = tomllib.loads(pyproject.read_text())["project"]["optional-dependencies"]
+    for package, extra in _optional.EXTRAS.items():
+        assert any(req.split(">")[0].split("=")[0].strip() == package for req in extras[extra]), (package, extra)

@@ -51,7 +51,8 @@ def supervised(run, *, model: str, controller: str, output) -> int:
 
     ffi, lib = _load()
     page = mmap.mmap(-1, mmap.PAGESIZE, flags=mmap.MAP_SHARED)
-    progress = ffi.cast("pyctrl_sim_progress *", ffi.from_buffer(page))
+    view = ffi.from_buffer(page)  # held with the page for as long as the run reports into it
+    progress = ffi.cast("pyctrl_sim_progress *", view)
     parent = os.getpid()
     sys.stdout.flush()
     sys.stderr.flush()
