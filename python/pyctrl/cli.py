@@ -224,7 +224,32 @@ def build_parser():
     return parser
 
 
+def _put_working_directory_on_path():
+    """Make a controller module in the current folder importable here and in every process started from here.
+
+    The README and the error for a missing module promise that a controller is found in the
+    folder the command runs in, as pyctrl-sim finds it; the ``pyctrl`` console script, unlike
+    ``python -m``, has no such entry on sys.path.  The folder is taken once, now, as an absolute
+    path: a controller that later calls os.chdir must not change where modules come from (a ''
+    entry, as ``python -c`` leaves, would follow it, so it is pinned to the same folder).  It goes
+    after the entries already there, as pyctrl-sim appends it, so an installed package or a
+    PYTHONPATH folder of the same name wins.  Children (sweep workers, the Modelica plant's
+    executables, the interpreter they embed) get it through PYTHONPATH, also last.
+    """
+    try:
+        cwd = os.path.abspath(os.getcwd())
+    except OSError:  # the folder was removed under us: nothing to add, and no reason to fail here
+        return
+    sys.path[:] = [cwd if p == "" else p for p in sys.path]
+    if cwd not in sys.path:
+        sys.path.append(cwd)
+    parts = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+    if cwd not in parts:
+        os.environ["PYTHONPATH"] = os.pathsep.join(parts + [cwd])
+
+
 def main(argv=None):
+    _put_working_directory_on_path()
     parser = build_parser()
     args = parser.parse_args(argv)
     run = getattr(args, "_run", None)

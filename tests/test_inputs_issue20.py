@@ -1,0 +1,163 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Issue 20 (red team): inputs that were taken or refused wrongly; one group of tests per defect.
+
+N5  a controller module in the working directory is found by every ``pyctrl`` command, and by
+    the processes they start (the console script has no cwd on sys.path, unlike ``python -m``);
+N6  the years of ``--period START:END`` count: END after START as typed, at most a year later;
+N10 exit 2 for a missing omc in ``neighborhood run --plant modelica`` and for settings a controller
+    rejects with TypeError in ``fmu export-controller``, as elsewhere;
+N12 a one-hour temperature spike or an impossible irradiance is refused when weather is read.
+"""
+import os
+import shutil
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pyctrl.errors import SettingsError
+
+REPO = Path(__file__).resolve().parents[1]
+DAY = "2011-03-18:2011-03-19"
+SEED = 5  # the seed other tests size the PV for: its sizing is cached
+
+
+def entry_point(*args, cwd, env=None, timeout=300):
+    """Run ``pyctrl`` as the console script does: no current folder on sys.path (``python -m``
+    and ``python -c`` would add one, and hide the defect)."""
+    script = Path(sys.executable).with_name("pyctrl")
+    if script.is_file():
+        cmd = [sys.executable, str(script)]
+    elif sys.version_info >= (3, 11):
+        cmd = [sys.executable, "-P", "-c", "import sys; from pyctrl.cli import main; sys.exit(main())"]
+    else:  # pragma: no cover
+        pytest.skip("no pyctrl console script beside this interpreter and no -P (Python < 3.11)")
+    env = dict(os.environ if env is None else env)
+    # This process's own folder must not be what makes the module importable.
+    env["PYTHONPATH"] = os.pathsep.join(p for p in env.get("PYTHONPATH", "").split(os.pathsep)
+                                        if p and Path(p).resolve() != Path(cwd).resolve())
+    return subprocess.run(cmd + list(args), cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
+
+
+def _have(*parts):
+    from pyctrl import cli
+
+    problems = cli.info()["problems"]
+    return not any(p in problems for p in parts)
+
+
+needs_sim = pytest.mark.skipif(not _have("libpyctrl", "libpyctrl_sim"), reason="libpyctrl_sim not built")
+
+
+def _plant_built():
+    try:
+        import pyctrl
+
+        pyctrl.describe("neighborhood")
+        return True
+    except Exception:
+        return False
+
+
+needs_plant = pytest.mark.skipif(not _plant_built(), reason="the neighbourhood plant is not built")
+
+
+# ------------------------------------------------------------------------------------------- N5
+
+ROOM_CONTROLLER = textwrap.dedent('''
+    import os
+
+    class AlwaysOn:
+        """Heater on; moves to another folder when made, and imports a helper of the first one
+        only at its first exchange: the folder on the module path must not follow the chdir."""
+
+        def __init__(self, elsewhere):
+            os.chdir(elsewhere)
+
+        def exchange(self, t, u):
+            import issue20_helper
+            return [issue20_helper.ON]
+''')
+
+NEIGHBOURHOOD_CONTROLLER = textwrap.dedent('''
+    from pyctrl.controllers.reference import Reference
+
+    class CwdReference(Reference):
+        """The reference rule, from a module that lives only in the working directory."""
+''')
+
+
+def test_n5_simulate_finds_a_controller_module_in_the_working_directory(tmp_path):
+    if not _have("libpyctrl", "libpyctrl_sim"):
+        pytest.skip("libpyctrl_sim not built")
+    here = tmp_path / "work"
+    here.mkdir()
+    (here / "issue20_room.py").write_text(ROOM_CONTROLLER)
+    (here / "issue20_helper.py").write_text("ON = 1.0\n")
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    r = entry_point("simulate", "room", "-c", "issue20_room:AlwaysOn", "--settings",
+                    f'{{"elsewhere": "{elsewhere}"}}', "--period", "900", "--stop-time", "3600",
+                    "-o", str(tmp_path / "r.csv"), cwd=here)
+    assert r.returncode == 0, r.stderr
+    assert len((tmp_path / "r.csv").read_text().splitlines()) == 1 + 5
+
+
+@needs_plant
+def test_n5_neighborhood_run_finds_a_controller_module_in_the_working_directory(tmp_path):
+    (tmp_path / "issue20_nbh.py").write_text(NEIGHBOURHOOD_CONTROLLER)
+    r = entry_point("neighborhood", "run", "--strategy", "issue20_nbh:CwdReference", "--period", DAY,
+                    "--seed", str(SEED), "--warmup-days", "0", "--output", "out", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "out" / "metrics.json").is_file()
+
+
+@needs_plant
+def test_n5_neighborhood_sweep_workers_find_a_controller_module_in_the_working_directory(tmp_path):
+    (tmp_path / "issue20_nbh.py").write_text(NEIGHBOURHOOD_CONTROLLER)
+    r = entry_point("neighborhood", "sweep", "--periods", DAY, "--strategies", "issue20_nbh:CwdReference",
+                    "--seed", str(SEED), "--warmup-days", "0", "--workers", "1", "--no-progress",
+                    "--output", "out", cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "0 failed" in r.stdout, r.stdout
+
+
+def test_n5_fmu_export_controller_finds_and_carries_a_module_of_the_working_directory(tmp_path):
+    pytest.importorskip("fmpy", reason="fmpy is needed to export FMUs")
+    if shutil.which(os.environ.get("CC", "cc").split()[0]) is None:
+        pytest.skip("no C compiler")
+    (tmp_path / "issue20_fmu.py").write_text(textwrap.dedent('''
+        class Gain:
+            def __init__(self, k=2.0):
+                self.k = float(k)
+
+            def exchange(self, t, u):
+                return [self.k * u[0]]
+    '''))
+    r = entry_point("fmu", "export-controller", "issue20_fmu:Gain", "--nu", "1", "--ny", "1",
+                    "-o", str(tmp_path / "gain.fmu"), cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    import zipfile
+
+    with zipfile.ZipFile(tmp_path / "gain.fmu") as z:
+        assert "resources/python/issue20_fmu.py" in z.namelist()
+
+
+def test_n5_the_working_directory_is_pinned_once_and_given_to_children(tmp_path, monkeypatch):
+    from pyctrl import cli
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "path", ["", "/somewhere"])
+    monkeypatch.setenv("PYTHONPATH", "/first")
+    cli._put_working_directory_on_path()
+    cwd = os.path.abspath(str(tmp_path))
+    # '' would follow a later os.chdir: it becomes the folder itself; installed entries stay first.
+    assert sys.path == [cwd, "/somewhere"]
+    assert os.environ["PYTHONPATH"].split(os.pathsep) == ["/first", cwd]
+    monkeypatch.setattr(sys, "path", ["/somewhere"])
+    cli._put_working_directory_on_path()
+    assert sys.path == ["/somewhere", cwd]
+    assert os.environ["PYTHONPATH"].split(os.pathsep) == ["/first", cwd]  # not twice
