@@ -161,3 +161,54 @@ def test_n5_the_working_directory_is_pinned_once_and_given_to_children(tmp_path,
     cli._put_working_directory_on_path()
     assert sys.path == ["/somewhere", cwd]
     assert os.environ["PYTHONPATH"].split(os.pathsep) == ["/first", cwd]  # not twice
+
+
+# ------------------------------------------------------------------------------------------- N6
+
+@pytest.mark.parametrize("text, says", [
+    ("2012-03-18:2011-03-21", "END 2011-03-21 is not after START 2012-03-18"),
+    ("2011-03-18:2012-03-21", "END 2012-03-21 is more than one year after START 2011-03-18"),
+    ("2011-03-21:2011-03-18", "END 2011-03-18 is not after START 2011-03-21"),
+    ("2011-03-18:2011-03-18", "END 2011-03-18 is not after START 2011-03-18"),
+    ("2011-01-01:2013-01-01", "more than one year after START"),
+    ("2011-12-30:2012-01-02", "runs past 31 December into 2012"),
+    ("2011-03-18:2012-03-18", "runs past 31 December into 2012"),
+])
+def test_n6_the_years_of_a_period_count(text, says):
+    from pyctrl.neighborhood.periods import parse_period
+
+    with pytest.raises(SettingsError) as info:
+        parse_period(text)
+    assert f"period {text!r}" in str(info.value) and says in str(info.value), str(info.value)
+
+
+def test_n6_periods_that_worked_still_work():
+    from pyctrl.neighborhood.periods import DAY_S, parse_period
+
+    winter = parse_period("winter")
+    assert parse_period("2011-03-18:2011-03-21") == parse_period("2011-03-18:2011-03-21")
+    assert (parse_period("2019-03-18:2019-03-21").start, parse_period("2019-03-18:2019-03-21").stop) == \
+        (winter.start, winter.stop)
+    assert parse_period("2011-12-31:2012-01-01").stop == 365 * DAY_S
+    assert parse_period("2011-12-30:2012-01-01").days == 2
+    # The one year apart that fits the typical year: all of it.
+    whole = parse_period("2011-01-01:2012-01-01")
+    assert (whole.start, whole.stop) == (0.0, 365 * DAY_S)
+    assert parse_period("2020-03-01:2020-03-04").days == 3  # a leap year's dates, 29 February left aside
+
+
+@pytest.mark.parametrize("action", ["scenario", "run", "sweep"])
+def test_n6_a_period_with_wrong_years_is_exit_2_naming_it(tmp_path, capsys, action):
+    from pyctrl.cli import main
+
+    bad = "2011-03-18:2012-03-21"
+    if action == "sweep":
+        args = ["neighborhood", "sweep", "--periods", bad, "--strategies", "reference", "--no-progress"]
+    elif action == "run":
+        args = ["neighborhood", "run", "--strategy", "reference", "--period", bad]
+    else:
+        args = ["neighborhood", "scenario", "--period", bad]
+    assert main(args + ["--output", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"period {bad!r}" in err and "more than one year" in err, err
+    assert not (tmp_path / "out").exists()

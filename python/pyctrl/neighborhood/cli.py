@@ -23,7 +23,8 @@ EXIT_BAD_INPUT = 2
 
 
 def _period_help():
-    return "winter (2011-03-18..20), summer (2011-07-22..24) or START:END as YYYY-MM-DD (END exclusive)"
+    return ("winter (2011-03-18..20), summer (2011-07-22..24) or START:END as YYYY-MM-DD (END exclusive, after "
+            "START and within its year, or 1 January of the next)")
 
 
 def _seed(text):

@@ -37,7 +37,8 @@ class Period:
 
 
 #: What --period accepts, for the error messages.
-FORMS = "'winter', 'summer' or START:END, two dates written YYYY-MM-DD, END exclusive (e.g. 2011-03-18:2011-03-21)"
+FORMS = ("'winter', 'summer' or START:END, two dates written YYYY-MM-DD, END exclusive and after START, at most "
+         "one year later, within one year or ending on 1 January of the next (e.g. 2011-03-18:2011-03-21)")
 
 
 def _is_leap_day(text):
@@ -82,11 +83,21 @@ def weekday_of_day(day_index):
     return (_dt.date(CALENDAR_YEAR, 1, 1) + _dt.timedelta(days=int(day_index))).weekday()
 
 
+def _one_year_after(date):
+    """The same day one calendar year later (a 29 February is refused before this is asked)."""
+    return date.replace(year=date.year + 1)
+
+
 def parse_period(text):
     """"winter", "summer" or "START:END" (ISO dates, END exclusive) -> :class:`Period`.
 
-    END may be "YYYY-12-31"'s next day written as the first of January of the next year, i.e.
-    a period may end exactly at the end of the typical year but not run past it.
+    The dates are read as typed, years included: END must come after START and be at most one
+    year after it.  The period is then placed by day of year in the typical year, so it must lie
+    within one year: START and END in the same year, or END the first of January of the next
+    year (the period ends with the typical year, e.g. ``2011-12-30:2012-01-01``; with
+    ``2011-01-01:2012-01-01``, the one year apart that is allowed, it is the whole year).  A
+    period across the turn of the year (``2011-12-30:2012-01-02``) is refused, as the typical
+    year has no days after 31 December.
 
     Raises
     ------
@@ -104,12 +115,20 @@ def parse_period(text):
         raise SettingsError(f"period {text!r} is not one of the accepted forms: {FORMS}")
     start_date = parse_date(first, f"period {text!r}: START")
     end_date = parse_date(last, f"period {text!r}: END")
+    # Compared as typed: mapping both onto the typical year first would make the years vanish
+    # (2012-03-18:2011-03-21 and 2011-03-18:2012-03-21 both looked like three days).
+    if end_date <= start_date:
+        raise SettingsError(f"period {text!r}: END {end_date.isoformat()} is not after START "
+                            f"{start_date.isoformat()} (END is exclusive); a period is {FORMS}")
+    if end_date > _one_year_after(start_date):
+        raise SettingsError(f"period {text!r}: END {end_date.isoformat()} is more than one year after START "
+                            f"{start_date.isoformat()}; a period is at most one typical year")
     start = seconds_of(start_date)
-    if end_date.month == 1 and end_date.day == 1 and end_date.year > start_date.year:
+    if end_date.year == start_date.year:
+        stop = seconds_of(end_date)
+    elif end_date.month == 1 and end_date.day == 1:
         stop = YEAR_DAYS * DAY_S  # up to the end of the typical year
     else:
-        stop = seconds_of(end_date)
-    if stop <= start:
-        raise SettingsError(f"period {text!r}: END must come after START within one year "
-                            "(END is exclusive)")
+        raise SettingsError(f"period {text!r} runs past 31 December into {end_date.year}: the typical year ends "
+                            f"there, so end it at {start_date.year + 1}-01-01 or give two periods")
     return Period(text, float(start), float(stop))
