@@ -212,3 +212,66 @@ def test_n6_a_period_with_wrong_years_is_exit_2_naming_it(tmp_path, capsys, acti
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and f"period {bad!r}" in err and "more than one year" in err, err
     assert not (tmp_path / "out").exists()
+
+
+# ------------------------------------------------------------------------------------------ N10
+
+@needs_plant
+@pytest.mark.parametrize("action", ["run", "sweep"])
+def test_n10_no_omc_for_the_modelica_plant_is_exit_2_before_any_work(tmp_path, action):
+    from pyctrl import _omc
+
+    env = dict(os.environ, **{_omc.OMC_ENV: str(tmp_path / "no-omc-here")})
+    if action == "run":
+        args = ["neighborhood", "run", "--strategy", "reference", "--period", DAY]
+    else:
+        args = ["neighborhood", "sweep", "--periods", DAY, "--strategies", "reference", "--no-progress"]
+    r = entry_point(*args, "--seed", str(SEED), "--warmup-days", "0", "--plant", "modelica", "--output", "out",
+                    cwd=tmp_path, env=env)
+    err = r.stderr.strip()
+    assert r.returncode == 2 and len(err.splitlines()) == 1 and "omc not found" in err, (r.returncode, err)
+    assert not (tmp_path / "out" / "scenario").exists() and not (tmp_path / "out" / "scenarios").exists()
+
+
+@needs_plant
+def test_n10_a_c_controller_on_the_modelica_plant_is_exit_2_in_run_as_in_the_sweep(tmp_path):
+    r = entry_point("neighborhood", "run", "--strategy", "native:dhw_reference", "--period", DAY, "--plant",
+                    "modelica", "--output", "out", cwd=tmp_path)
+    assert r.returncode == 2 and "Python controllers only" in r.stderr, (r.returncode, r.stderr)
+    assert not (tmp_path / "out" / "scenario").exists()
+
+
+TYPEERROR_CONTROLLERS = textwrap.dedent('''
+    class Gain:
+        def __init__(self, k=2.0):
+            self.k = float(k)
+
+        def exchange(self, t, u):
+            return [self.k * u[0]]
+
+    class Broken:
+        """A TypeError of its own making, inside the constructor: the controller's failure."""
+
+        def __init__(self, k=2.0):
+            self.k = k + "1"
+
+        def exchange(self, t, u):
+            return [0.0]
+''')
+
+
+@pytest.mark.parametrize("target, settings, status, says", [
+    ("issue20_types:Gain", '{"gain": 3}', 2, "got an unexpected keyword argument 'gain'"),
+    ("issue20_types:Broken", "{}", 1, "unsupported operand"),
+])
+def test_n10_fmu_export_controller_classifies_a_constructor_typeerror_as_simulate_does(
+        tmp_path, target, settings, status, says):
+    (tmp_path / "issue20_types.py").write_text(TYPEERROR_CONTROLLERS)
+    r = entry_point("fmu", "export-controller", target, "--nu", "1", "--ny", "1", "--settings", settings,
+                    "-o", str(tmp_path / "x.fmu"), cwd=tmp_path)
+    assert r.returncode == status and says in r.stderr, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and not (tmp_path / "x.fmu").exists()
+    if _have("libpyctrl", "libpyctrl_sim"):  # the same controller, the same status in pyctrl simulate
+        s = entry_point("simulate", "room", "-c", target, "--settings", settings, "--period", "900",
+                        "--stop-time", "1800", "-o", str(tmp_path / "r.csv"), cwd=tmp_path)
+        assert s.returncode == status and says in s.stderr, s.stderr

@@ -117,8 +117,13 @@ def _probe(target, settings, nu, ny):
 
         text = format_exception(e).strip().splitlines()
         # Settings the controller refuses are a bad argument (exit 2), as in pyctrl-sim; any other
-        # failure to make it is the controller's (exit 1).
-        error = FMUArgumentError if isinstance(e, SettingsError) else FMUExportError
+        # failure to make it is the controller's (exit 1).  A keyword the constructor does not take
+        # is refused settings too: pyctrl-sim (csrc/sim/run.c, is_settings_error) and pyctrl simulate
+        # say 2 for exactly this TypeError text, and the neighbourhood commands check the names
+        # against the signature; any other TypeError stays the controller's own failure.
+        refused = isinstance(e, SettingsError) or (
+            isinstance(e, TypeError) and "got an unexpected keyword argument" in str(e))
+        error = FMUArgumentError if refused else FMUExportError
         raise error(f"pyctrl fmu: cannot create controller {target!r} (nu={nu}, ny={ny}): "
                              f"{text[-1] if text else type(e).__name__}") from None
     try:

@@ -172,6 +172,13 @@ def _run_run(args):
         pv_factor = check_pv_factor(args.pv_factor)
         if args.plant == "modelica" and pv_factor != 1.0:
             raise PyctrlError("--pv-factor: the Modelica plant runs the paper's sizing (1.0) only")
+        if args.plant == "modelica":
+            from .modelica_plant import check_supported, find_omc
+
+            # As the sweep does: a strategy the plant cannot run and a missing omc are bad input,
+            # said before the scenario is made, not a run that failed after it (exit 1).
+            check_supported(controller_target(args.strategy, False), strategy=args.strategy)
+            find_omc()
         if args.scenario is not None:  # a folder of another seed or period is refused here, not replaced
             ensure_scenario(scenario_period(args.period, warmup), args.seed, args.scenario, args.weather, pv_factor)
     except PyctrlError as e:
