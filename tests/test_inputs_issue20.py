@@ -275,3 +275,123 @@ def test_n10_fmu_export_controller_classifies_a_constructor_typeerror_as_simulat
         s = entry_point("simulate", "room", "-c", target, "--settings", settings, "--period", "900",
                         "--stop-time", "1800", "-o", str(tmp_path / "r.csv"), cwd=tmp_path)
         assert s.returncode == status and says in s.stderr, s.stderr
+
+
+# ------------------------------------------------------------------------------------------ N12
+
+WEATHER = REPO.parent / "shared" / "data" / "weather"
+UCCLE = {"epw": WEATHER / "BEL_VLG_Uccle.064470_TMYx.2007-2021.epw",
+         "mos": WEATHER / "BEL_VLG_Uccle.064470_TMYx.2007-2021.mos"}
+
+
+def _synthetic_year(tmp_path, fmt, seed=0):
+    """A year of pyctrl.weather.synthetic as .mos (write_mos) or as an hourly EPW written here."""
+    import datetime as dt
+
+    from pyctrl import weather
+
+    w = weather.synthetic(seed=seed)
+    path = tmp_path / f"year{seed}.{fmt}"
+    if fmt == "mos":
+        weather.write_mos(path, w)
+        return path, 4  # the first data row is line 4 + 1 (header: #1, declaration, #LOCATION, 6 comments)
+    lines = ["LOCATION,Synthetic,,,pyctrl,000000,50.80,4.36,1.0,100.0"] + ["X,header"] * 7
+    for t, T, ghi, dni, dhi in zip(w.time, w.T_dry, w.ghi, w.dni, w.dhi):
+        end = dt.datetime(2011, 1, 1) + dt.timedelta(seconds=float(t))
+        day, hour = (end - dt.timedelta(hours=1)).date(), int((t - 1) // 3600) % 24 + 1
+        fields = ["2011", str(day.month), str(day.day), str(hour), "60", "x", f"{T:.1f}", "0", "80", "101325",
+                  "0", "0", "300", f"{ghi:.0f}", f"{dni:.0f}", f"{dhi:.0f}"] + ["0"] * 5 + ["3.0"] + ["0"] * 13
+        lines.append(",".join(fields))
+    path.write_text("\n".join(lines) + "\n", encoding="latin-1")
+    return path, 8
+
+
+def _set(path, fmt, row, column, value):
+    """Write ``value`` into data row ``row`` (0-based), 1-based ``column`` (EPW field / .mos column);
+    return the file's line number of that row."""
+    text = path.read_text(encoding="latin-1").splitlines()
+    data = [i for i, line in enumerate(text) if (i >= 8 if fmt == "epw" else line[:1].isdigit())]
+    i = data[row]
+    sep = "," if fmt == "epw" else "\t"
+    fields = text[i].split(sep)
+    fields[column - 1] = value
+    text[i] = sep.join(fields)
+    path.write_text("\n".join(text) + "\n", encoding="latin-1")
+    return i + 1
+
+
+T_COLUMN = {"epw": 7, "mos": 2}
+GHI_COLUMN = {"epw": 14, "mos": 9}
+DNI_COLUMN = {"epw": 15, "mos": 10}
+
+
+@pytest.mark.parametrize("fmt", ["epw", "mos"])
+def test_n12_a_one_hour_temperature_spike_is_refused_naming_file_line_and_value(tmp_path, fmt):
+    from pyctrl import weather
+
+    path, _ = _synthetic_year(tmp_path, fmt)
+    line = _set(path, fmt, 2000, T_COLUMN[fmt], "65.0")
+    with pytest.raises(SettingsError) as info:
+        weather.read(path, check_timing=False)
+    text = str(info.value)
+    assert f"{path} line {line}: field {T_COLUMN[fmt]} (dry bulb temperature) = 65 degC is a one-hour spike" in text
+    assert "15 K" in text, text
+    # The same downwards (a sign lost: -20 between two +10s is no weather either).
+    path, _ = _synthetic_year(tmp_path, fmt)
+    line = _set(path, fmt, 100, T_COLUMN[fmt], "-40.0")
+    with pytest.raises(SettingsError, match=rf"line {line}: .* = -40 degC is a one-hour spike, [0-9.]+ K below"):
+        weather.read(path, check_timing=False)
+
+
+@pytest.mark.parametrize("fmt", ["epw", "mos"])
+@pytest.mark.parametrize("column", [GHI_COLUMN, DNI_COLUMN], ids=["ghi", "dni"])
+def test_n12_an_irradiance_above_the_extraterrestrial_is_refused(tmp_path, fmt, column):
+    from pyctrl import weather
+
+    path, _ = _synthetic_year(tmp_path, fmt)
+    line = _set(path, fmt, 4500, column[fmt], "1499")
+    with pytest.raises(SettingsError) as info:
+        weather.read(path, check_timing=False)
+    text = str(info.value)
+    assert f"{path} line {line}: field {column[fmt]} (" in text and "= 1499 W/m2 is not below 1408 W/m2" in text, text
+
+
+@pytest.mark.parametrize("fmt", ["epw", "mos"])
+def test_n12_a_front_and_a_spike_within_the_limit_are_weather(tmp_path, fmt):
+    from pyctrl import weather
+
+    path, _ = _synthetic_year(tmp_path, fmt)
+    # A front: 20 K down in an hour, and it stays (four rows).
+    for row in range(3000, 3004):
+        _set(path, fmt, row, T_COLUMN[fmt], "-15.0")
+    _set(path, fmt, 5000, GHI_COLUMN[fmt], "1400")  # high, but below the bound
+    weather.read(path, check_timing=False)
+
+
+def test_n12_the_real_files_and_the_synthetic_years_pass(tmp_path):
+    from pyctrl import weather
+    from pyctrl.neighborhood import _weather
+
+    for path in UCCLE.values():
+        if path.is_file():
+            weather.read(path, check_timing=False)
+    for seed in range(3):
+        for fmt in ("epw", "mos"):
+            weather.read(_synthetic_year(tmp_path, fmt, seed)[0], check_timing=False)
+    _weather.synthetic()
+
+
+@pytest.mark.parametrize("action", ["scenario", "sweep"])
+def test_n12_a_spiky_weather_file_is_exit_2_before_any_work(tmp_path, capsys, action):
+    from pyctrl.cli import main
+
+    path, _ = _synthetic_year(tmp_path, "epw")
+    line = _set(path, "epw", 2000, 7, "65.0")
+    if action == "sweep":
+        args = ["neighborhood", "sweep", "--periods", DAY, "--strategies", "reference", "--no-progress"]
+    else:
+        args = ["neighborhood", "scenario", "--period", DAY]
+    assert main(args + ["--weather", str(path), "--output", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"{path} line {line}" in err and "65 degC" in err, err
+    assert not (tmp_path / "out").exists()

@@ -31,7 +31,10 @@ temperature, 9999 for radiation, 999 for wind speed).  Both readers, this one an
 refuse a file whose dry bulb or radiation holds such a marker, a NaN or any value out of its
 physical range, naming the file, line and field (this one also checks the wind speed, which
 only Python reads): a gap has to be filled before the file is used, as a silent 99.9 degC
-would be simulated as weather.
+would be simulated as weather.  This reader also refuses what no station records between
+neighbouring hours (:data:`SPIKE_K`: a dry bulb more than 15 K away from both neighbours, in the
+same direction) and hourly irradiance at or above the extraterrestrial value
+(:data:`IRRADIANCE_LIMIT`, 1408 W/m2); the C reader does not make these two checks.
 """
 from __future__ import annotations
 
@@ -195,6 +198,65 @@ def _check_spacing(times, lines, path):
                             f"of {dt:g} s")
 
 
+#: Plausibility between neighbouring rows (an hour apart in EPW and TMY3 files).  A dry bulb that
+#: jumps more than this away from both the row before and the row after, in the same direction
+#: (up then back down, or down then back up), is a spike, not weather: fronts, thunderstorm
+#: outflows and foehn onsets change the air by up to ~10 K within an hour, but the new air mass
+#: then stays for hours; even the rare chinook "yo-yo" swings at the foot of the Rockies are
+#: slower than out and back within two hours by this much.  The real files the project uses have
+#: at most 7.7 K between hours and 2.4 K out and back (Uccle TMYx 2007-2021); the synthetic
+#: years stay below 3 K.  A single jump of any size (a front) is not refused.
+SPIKE_K = 15.0
+#: The extraterrestrial irradiance at perihelion, SOLAR_CONSTANT / 0.983**2 = 1408 W/m2: no
+#: hourly mean of global horizontal or direct normal irradiance at the ground reaches it (the
+#: clear atmosphere takes a tenth or more even at high altitude; cloud enhancement above it lasts
+#: seconds to minutes, not an hour).  Applied to tables of an hour or coarser; the range checks
+#: keep 1500 W/m2 for finer ones, whose minute values can be enhanced that far.
+IRRADIANCE_LIMIT = SOLAR_CONSTANT / 0.983 ** 2
+
+
+def _check_spikes(T, lines, field, path):
+    """Refuse a one-row dry-bulb spike (see :data:`SPIKE_K`); the wrap from the last row to the
+    first is not looked at, as a typical year joins different years there."""
+    if len(T) < 3:
+        return
+    before = T[1:-1] - T[:-2]
+    after = T[1:-1] - T[2:]
+    spike = ((before > SPIKE_K) & (after > SPIKE_K)) | ((before < -SPIKE_K) & (after < -SPIKE_K))
+    bad = np.flatnonzero(spike)
+    if bad.size:
+        i = bad[0] + 1
+        way = "above" if before[i - 1] > 0 else "below"
+        raise SettingsError(
+            f"weather file {path} line {lines[i]}: field {field} (dry bulb temperature) = {T[i]:g} degC is a "
+            f"one-hour spike, {abs(before[i - 1]):.1f} K {way} the row before ({T[i - 1]:g} degC, line "
+            f"{lines[i - 1]}) and {abs(after[i - 1]):.1f} K {way} the row after ({T[i + 1]:g} degC, line "
+            f"{lines[i + 1]}); no station records more than {SPIKE_K:g} K out and back between neighbouring "
+            f"hours: fix the row")
+
+
+def _check_irradiance(values, lines, field, what, path, step):
+    """Refuse an hourly mean irradiance at or above :data:`IRRADIANCE_LIMIT`."""
+    if step < 3600.0 - 1e-6:
+        return
+    bad = np.flatnonzero(values >= IRRADIANCE_LIMIT)
+    if bad.size:
+        i = bad[0]
+        raise SettingsError(
+            f"weather file {path} line {lines[i]}: field {field} ({what}) = {values[i]:g} W/m2 is not below "
+            f"{IRRADIANCE_LIMIT:.0f} W/m2, the irradiance above the atmosphere at perihelion (solar constant "
+            f"{SOLAR_CONSTANT:g} W/m2 / 0.983^2), which no hourly mean at the ground reaches")
+
+
+def _check_plausible(times, T, ghi, dni, lines, fields, path):
+    """The checks between and beyond single values that the range checks cannot make."""
+    n = len(times)
+    step = (times[-1] - times[0]) / (n - 1)
+    _check_spikes(T, lines, fields[0], path)
+    _check_irradiance(ghi, lines, fields[1], "global horizontal radiation", path, step)
+    _check_irradiance(dni, lines, fields[2], "direct normal radiation", path, step)
+
+
 def _open(path):
     # latin-1 decodes any byte, so a stray accent in a city name is no error; a file that
     # cannot be opened is a user error, said in one line like every other.
@@ -298,6 +360,7 @@ def read_epw(path) -> Weather:
     _check_range(arrays[3], lines, 0, 1500, "direct normal radiation", 15, path)
     _check_range(arrays[4], lines, 0, 1000, "diffuse horizontal radiation", 16, path)
     _check_spacing(arrays[0], lines, path)
+    _check_plausible(arrays[0], arrays[1], arrays[2], arrays[3], lines, (7, 14, 15), path)
     w = Weather(*arrays, *location, wind=_wind_column(wind, lines, _EPW_WIND, path))
     if w.step != 3600.0:
         raise SettingsError(f"weather file {path}: EPW rows {w.step:g} s apart; only hourly EPW files are supported")
@@ -376,6 +439,7 @@ def read_mos(path) -> Weather:
                          (4, _MOS_DHI, "diffuse horizontal radiation")):
         _check_range(a[:, col], lines, 0, 1500, what, c, path)
     _check_spacing(a[:, 0], lines, path)
+    _check_plausible(a[:, 0], a[:, 1], a[:, 2], a[:, 3], lines, (_MOS_T, _MOS_GHI, _MOS_DNI), path)
     return Weather(a[:, 0].copy(), a[:, 1].copy(), a[:, 2].copy(), a[:, 3].copy(), a[:, 4].copy(), *location,
                    wind=_wind_column(wind, lines, _MOS_WIND, path))
 

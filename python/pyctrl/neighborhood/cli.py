@@ -76,6 +76,14 @@ def _check_weather(weather):
     from .run import weather_id
 
     weather_id(weather)  # a missing or unreadable file: SettingsError
+    if weather not in (None, "synthetic"):
+        from .. import weather as _w
+        from ._weather import hourly
+
+        # Its content too (markers, ranges, spikes, a year with wind), so that a bad file is
+        # exit 2 before any scenario or run starts, not a failure inside each run; a fraction
+        # of a second for a year of hours.
+        hourly(_w.read(weather, check_timing=False), str(weather))
 
 
 def _scenario_configure(p):
