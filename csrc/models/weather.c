@@ -263,6 +263,70 @@ static int check_spacing(const double *t, int n, const int *line_of, const char 
     return 0;
 }
 
+/* A one-row dry-bulb spike (see PYCTRL_WEATHER_SPIKE_K in weather.h): rows
+ * 1..n-2 against both neighbours, the first and last only as neighbours. */
+static int check_spikes(const double *T, int n, const int *line_of, int field, const char *path, char *err, int cap)
+{
+    int k;
+    for (k = 1; k + 1 < n; k++) {
+        const double before = T[k] - T[k - 1], after = T[k] - T[k + 1];
+        const int up = before > PYCTRL_WEATHER_SPIKE_K && after > PYCTRL_WEATHER_SPIKE_K;
+        if (up || (before < -PYCTRL_WEATHER_SPIKE_K && after < -PYCTRL_WEATHER_SPIKE_K)) {
+            const char *way = up ? "above" : "below";
+            /* Same words and number formats as pyctrl/weather.py's _check_spikes. */
+            say(err, cap,
+                "weather file %s line %d: field %d (dry bulb temperature) = %g degC is a one-hour spike, %.1f K %s "
+                "the row before (%g degC, line %d) and %.1f K %s the row after (%g degC, line %d); no station "
+                "records more than %g K out and back between neighbouring hours: fix the row",
+                path, line_of[k], field, T[k], fabs(before), way, T[k - 1], line_of[k - 1], fabs(after), way,
+                T[k + 1], line_of[k + 1], PYCTRL_WEATHER_SPIKE_K);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* An hourly mean irradiance at or above PYCTRL_WEATHER_IRRADIANCE_LIMIT. */
+static int check_irradiance(const double *v, int n, const int *line_of, int field, const char *what,
+                            const char *path, char *err, int cap)
+{
+    int k;
+    for (k = 0; k < n; k++) {
+        if (v[k] >= PYCTRL_WEATHER_IRRADIANCE_LIMIT) {
+            say(err, cap,
+                "weather file %s line %d: field %d (%s) = %g W/m2 is not below %.0f W/m2, the irradiance above the "
+                "atmosphere at perihelion (solar constant %g W/m2 / 0.983^2), which no hourly mean at the ground "
+                "reaches",
+                path, line_of[k], field, what, v[k], PYCTRL_WEATHER_IRRADIANCE_LIMIT, PYCTRL_WEATHER_SOLAR_CONSTANT);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* The checks the per-value range checks cannot make, in pyctrl/weather.py's
+ * order (spikes, GHI, DNI) so both readers name the same first fault; after
+ * check_spacing, on the table as read.  fields: the 1-based field or column
+ * of dry bulb, GHI and DNI. */
+static int check_plausible(const double *t, const pyctrl_weather *w, int n, const int *line_of, const int fields[3],
+                           const char *path, char *err, int cap)
+{
+    /* The step as Python computes it (not check_spacing's snapped one), so
+     * a table just under an hour is judged alike; n >= 2 here. */
+    const double step = (t[n - 1] - t[0]) / (double)(n - 1);
+    if (check_spikes(w->T_dry, n, line_of, fields[0], path, err, cap) != 0) {
+        return -1;
+    }
+    if (step < 3600.0 - 1e-6) {
+        return 0;
+    }
+    if (check_irradiance(w->ghi, n, line_of, fields[1], "global horizontal radiation", path, err, cap) != 0 ||
+        check_irradiance(w->dni, n, line_of, fields[2], "direct normal radiation", path, err, cap) != 0) {
+        return -1;
+    }
+    return 0;
+}
+
 static int read_epw(char *text, const char *path, pyctrl_weather *w, char *err, int cap)
 {
     char *cursor = text, *line, *fields[64];
@@ -390,6 +454,12 @@ static int read_epw(char *text, const char *path, pyctrl_weather *w, char *err, 
     }
     if (check_spacing(times, n_rows, line_of, path, &w->dt, err, cap) != 0) {
         goto cleanup;
+    }
+    {
+        static const int columns[3] = {7, 14, 15};
+        if (check_plausible(times, w, n_rows, line_of, columns, path, err, cap) != 0) {
+            goto cleanup;
+        }
     }
     /* Sub-hourly radiation is still a total per interval: the values are
      * means in W/m2 only for hourly rows, so refuse other steps. */
@@ -523,6 +593,12 @@ static int read_mos(char *text, const char *path, pyctrl_weather *w, char *err, 
     }
     if (check_spacing(times, n_rows, line_of, path, &w->dt, err, cap) != 0) {
         goto cleanup;
+    }
+    {
+        const int columns[3] = {col[1], col[2], col[3]};
+        if (check_plausible(times, w, n_rows, line_of, columns, path, err, cap) != 0) {
+            goto cleanup;
+        }
     }
     w->t0 = times[0];
     rc = 0;

@@ -32,6 +32,31 @@
 #ifndef PYCTRL_MODELS_WEATHER_H
 #define PYCTRL_MODELS_WEATHER_H
 
+/*
+ * Plausibility checks between and beyond single values, made after the
+ * range checks by both readers, here and in python/pyctrl/weather.py
+ * (SPIKE_K, IRRADIANCE_LIMIT; tests/test_weather_c_spikes.py checks these
+ * equal those, so that pyctrl-sim refuses exactly the files pyctrl does):
+ *  - a dry bulb more than PYCTRL_WEATHER_SPIKE_K away from both the row
+ *    before and the row after, in the same direction, is a spike, not
+ *    weather (fronts change the air by up to ~10 K in an hour, but the new
+ *    air mass stays); a single jump of any size is accepted, and the wrap
+ *    from the last row to the first is not looked at (a typical year joins
+ *    different years there);
+ *  - an hourly (or coarser) mean GHI or DNI at or above the irradiance
+ *    above the atmosphere at perihelion, PYCTRL_WEATHER_IRRADIANCE_LIMIT
+ *    (1408 W/m2), is not measured weather; finer tables keep only the range
+ *    check's 1500 W/m2, as cloud enhancement lasts seconds to minutes.
+ * Plain constant expressions of numbers: the test evaluates them as text.
+ */
+#define PYCTRL_WEATHER_SPIKE_K 15.0 /* K */
+/* pyctrl.weather.SOLAR_CONSTANT: the total solar irradiance measured since
+ * 2008 (1360.8 W/m2, Kopp and Lean 2011), not the older 1367 W/m2 that
+ * weather.c's analytic default keeps (changing it would change its runs). */
+#define PYCTRL_WEATHER_SOLAR_CONSTANT 1361.0 /* W/m2 */
+/* 0.983 AU: the Earth-Sun distance at perihelion. */
+#define PYCTRL_WEATHER_IRRADIANCE_LIMIT (PYCTRL_WEATHER_SOLAR_CONSTANT / (0.983 * 0.983)) /* W/m2 */
+
 /** Weather at one instant. */
 typedef struct pyctrl_weather_point {
     double T_dry; /* dry-bulb temperature, degC */
