@@ -25,6 +25,7 @@ add_library(pyctrl_sim SHARED
   flatjson.c
   writers.c
   signals.c
+  forks.c
   ranges.c
   $<TARGET_OBJECTS:pyctrl_models>)
 target_include_directories(pyctrl_sim

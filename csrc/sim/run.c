@@ -102,6 +102,15 @@ void pyctrl_sim_set_progress(pyctrl_sim_progress *p)
     progress = p != NULL ? p : &own_progress;
 }
 
+/* The shared page is the supervisor's view of the parent's run: a fork
+ * child of the controller must not report into it, nor inherit a stop
+ * request meant for the parent (a run of its own would stop at once). */
+void sim_progress_after_fork(void)
+{
+    progress = &own_progress;
+    stop_requested = 0;
+}
+
 /* A settings error is bad input (exit 2), not a failing controller: the
  * Python side raises SettingsError (or a class rejects a keyword), the
  * native controllers say "settings". */
@@ -482,6 +491,7 @@ int pyctrl_sim_run_columns(const char *model, const char *controller, const char
     int python_controller = 0;
 
     memset(&s, 0, sizeof s);
+    sim_fork_guard_arm();
     progress->phase = PYCTRL_SIM_PHASE_SETUP;
     progress->rows = 0;
     progress->time = start_time;

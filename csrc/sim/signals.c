@@ -54,6 +54,8 @@ static pthread_t main_thread;
 static volatile sig_atomic_t count;
 static volatile sig_atomic_t owned;
 static long long first_ns;
+/* The process whose run these handlers serve: not a controller's fork child. */
+static pid_t owner_pid;
 
 volatile sig_atomic_t sim_in_python_exchange;
 volatile sig_atomic_t sim_python_interrupted;
@@ -83,12 +85,29 @@ static void chain_to_previous(int slot, int sig, siginfo_t *info, void *context)
     }
 }
 
+/* In a child that escaped the atfork handler (forks.c): what the
+ * default disposition would have done, once this handler returns. */
+static void act_as_default(int sig)
+{
+    struct sigaction dfl;
+    memset(&dfl, 0, sizeof dfl);
+    dfl.sa_handler = SIG_DFL;
+    sigemptyset(&dfl.sa_mask);
+    sigaction(sig, &dfl, NULL);
+    raise(sig);
+}
+
 static void on_signal(int sig, siginfo_t *info, void *context)
 {
     int saved_errno = errno;
     int slot = sig == SIGINT ? 0 : 1;
     long long t = now_ns();
 
+    if (getpid() != owner_pid) {
+        act_as_default(sig);
+        errno = saved_errno;
+        return;
+    }
     /* CPython reacts to signals in the main thread only, and only a
      * signal handled there interrupts its sleep. */
     if (!pthread_equal(pthread_self(), main_thread)) {
@@ -135,6 +154,8 @@ int pyctrl_sim_catch_signals(int flags)
     if (owned) {
         return -1;
     }
+    sim_fork_guard_arm();
+    owner_pid = getpid();
     main_thread = pthread_self();
     flags_in_force = flags;
     count = 0;
@@ -192,4 +213,31 @@ int pyctrl_sim_signal_count(void)
 int sim_signals_own_python(void)
 {
     return owned && !(flags_in_force & PYCTRL_SIM_SIGNALS_CHAIN);
+}
+
+/* A controller's fork child (a multiprocessing worker) is not the run:
+ * SIGTERM from Pool.terminate() must end it, not ask it to stop a run or
+ * raise KeyboardInterrupt in it, and a second signal must not finish the
+ * parent's output file from it.  The host's own handlers (Python's,
+ * chained to) are not put back either: they belong to the run as well. */
+void sim_signals_after_fork(void)
+{
+    int i;
+    struct sigaction dfl;
+    if (!owned) {
+        return;
+    }
+    memset(&dfl, 0, sizeof dfl);
+    dfl.sa_handler = SIG_DFL;
+    sigemptyset(&dfl.sa_mask);
+    for (i = 0; i < N_CAUGHT; i++) {
+        if (installed[i]) {
+            sigaction(caught[i], &dfl, NULL);
+            installed[i] = 0;
+        }
+    }
+    owned = 0;
+    count = 0;
+    sim_in_python_exchange = 0;
+    sim_python_interrupted = 0;
 }

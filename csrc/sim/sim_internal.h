@@ -11,6 +11,7 @@
 #include <stdarg.h>
 #include <signal.h>
 #include <stddef.h>
+#include <sys/types.h>
 
 /* ---- error.c ---- */
 
@@ -112,5 +113,15 @@ extern volatile sig_atomic_t sim_python_interrupted;
 int sim_signals_own_python(void);
 /* run.c: forget a stop request (one that came between two runs). */
 void sim_clear_stop_request(void);
+
+/* ---- forks.c: children that a controller forks (issue 20, N2 and N7) ---- */
+
+/* Registers (once per process) the pthread_atfork child handler that
+ * gives such a child default signal dispositions and no output file. */
+void sim_fork_guard_arm(void);
+/* The parts' own child handlers, called by forks.c. */
+void sim_signals_after_fork(void);
+void sim_writer_after_fork(void);
+void sim_progress_after_fork(void);
 
 #endif /* PYCTRL_SIM_INTERNAL_H */

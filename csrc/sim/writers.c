@@ -50,6 +50,7 @@ struct sim_writer {
     char *tmp_path;  /* where it is written until close */
     char *line;      /* CSV: one formatted row */
     size_t line_cap;
+    pid_t owner;     /* the run's process: a controller's fork child leaves the file alone */
 };
 
 /* The temporary file of the run in progress, for the second-signal
@@ -58,6 +59,7 @@ struct sim_writer {
 static char active_tmp[PATH_MAX + 32];
 static char active_final[PATH_MAX];
 static volatile sig_atomic_t active;
+static pid_t active_owner;
 
 static int has_suffix(const char *s, const char *suffix)
 {
@@ -389,7 +391,7 @@ long pyctrl_sim_recover_output(const char *output, long pid, double *t_last)
 long sim_writer_emergency_close(void)
 {
     long rows;
-    if (!active) {
+    if (!active || getpid() != active_owner) {
         return -1;
     }
     active = 0;
@@ -399,7 +401,13 @@ long sim_writer_emergency_close(void)
 
 const char *sim_writer_active_path(void)
 {
-    return active ? active_final : NULL;
+    return active && getpid() == active_owner ? active_final : NULL;
+}
+
+/* The file is the parent's: a fork child must neither finish nor remove it. */
+void sim_writer_after_fork(void)
+{
+    active = 0;
 }
 
 /* ---- the writer ---- */
@@ -438,6 +446,8 @@ sim_writer *sim_writer_open(const char *path, int ncols, const char *const *name
     }
     w->fd = -1;
     w->ncols = ncols;
+    w->owner = getpid();
+    sim_fork_guard_arm();
     if (has_suffix(path, ".mat")) {
         w->format = FMT_MAT;
     } else if (has_suffix(path, ".csv")) {
@@ -495,6 +505,7 @@ sim_writer *sim_writer_open(const char *path, int ncols, const char *const *name
     fclose(fp);
     memcpy(active_tmp, w->tmp_path, strlen(w->tmp_path) + 1);
     memcpy(active_final, w->path, strlen(w->path) + 1);
+    active_owner = w->owner;
     active = 1;
     return w;
 
@@ -544,6 +555,10 @@ int sim_writer_close(sim_writer *w)
     if (w == NULL) {
         return 0;
     }
+    if (getpid() != w->owner) {
+        writer_free(w);
+        return 0;
+    }
     /* From here the handler must not touch the file: it is ours again. */
     active = 0;
     if (close(w->fd) != 0) {
@@ -564,6 +579,10 @@ int sim_writer_close(sim_writer *w)
 void sim_writer_abort(sim_writer *w)
 {
     if (w == NULL) {
+        return;
+    }
+    if (getpid() != w->owner) {
+        writer_free(w);
         return;
     }
     active = 0;

@@ -10,6 +10,7 @@ duration of each C call, which is what lets libpyctrl take it again.
 import json
 import math
 import os
+import signal
 import sys
 import threading
 import types
@@ -61,6 +62,34 @@ _SIGNALS_HARD_STOP = 2
 def _load():
     """Load libpyctrl_sim once per process; later calls reuse it."""
     return load_sim(_CDEF, "pyctrl.simulate")
+
+
+#: True while a run in the main thread holds SIGINT/SIGTERM (the harness' handlers in front of
+#: the caller's): what a fork made then inherits.
+_holding_signals = False
+
+
+def _forget_run_in_child():
+    """A controller's fork child (a multiprocessing worker) gets the default SIGINT/SIGTERM.
+
+    The harness' C handlers are already gone in it (csrc/sim/forks.c); this puts Python's table in
+    line, so that the handlers the run chained to (KeyboardInterrupt, ``pyctrl simulate``'s SIGTERM
+    one) do not come back in the worker: there, Pool.terminate()'s SIGTERM must end it.
+    """
+    global _holding_signals
+    if not _holding_signals:
+        return
+    _holding_signals = False
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        try:
+            if signal.getsignal(sig) is not signal.SIG_IGN:  # an ignored one stays ignored
+                signal.signal(sig, signal.SIG_DFL)
+        except (OSError, ValueError):  # not the main thread of the child: nothing to put in line
+            pass
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_run_in_child)
 
 
 class Result:
@@ -280,10 +309,12 @@ def _run_interruptibly(ffi, lib, args, hard_stop):
     if threading.current_thread() is not threading.main_thread():
         rc = lib.pyctrl_sim_run_columns(*args)
         return rc, _text(ffi, lib.pyctrl_sim_last_error()) if rc != 0 else "", None
+    global _holding_signals
     rc = None
     message = ""
     signals = 0
     lib.pyctrl_sim_catch_signals(_SIGNALS_CHAIN | (_SIGNALS_HARD_STOP if hard_stop else 0))
+    _holding_signals = True
     try:
         try:
             rc = lib.pyctrl_sim_run_columns(*args)
@@ -291,6 +322,7 @@ def _run_interruptibly(ffi, lib, args, hard_stop):
         except KeyboardInterrupt as e:
             interrupt = e
     finally:
+        _holding_signals = False
         signals = lib.pyctrl_sim_signal_count()
         lib.pyctrl_sim_release_signals()
     if rc is None:
