@@ -6,6 +6,8 @@ N2: a controller's multiprocessing.Pool (fork start method) hung the run in 20-6
     KeyboardInterrupt in them at a random point (or was taken as "stop the run"), and a second one
     finished the parent's output file from the worker.  The hang tests repeat the run RUNS times,
     PARALLEL at a time, each bounded by a timeout.
+N7: a controller's os.fork() child that returns from exchange() went on with the simulation
+    (repeated rows in the parent's file, exit 0).
 
 The controllers are tests/fixtures/pyctrl_fixtures/forks.py.
 """
@@ -119,3 +121,20 @@ def test_a_controllers_fork_child_has_default_sigint_and_sigterm(tmp_path, tool)
     p = subprocess.run(args, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=60)
     assert p.returncode == 0, p.stderr
     assert report.read_text() == "[]\n", "the fork child catches these signals (by number)"
+
+
+# ------------------------------------------------------------------ N7: a fork child that returns
+
+@pytest.mark.parametrize("tool", TOOLS)
+def test_a_fork_child_returning_into_the_run_is_ended_at_once(tmp_path, tool):
+    out, report = tmp_path / "o.csv", tmp_path / "child.txt"
+    args, env = _command(tool, out, "ForkReturns", {"report": str(report)})
+    p = subprocess.run(args, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stderr
+    assert _csv_times(out) == ALL_ROWS, "every row once: the child wrote none"
+    lines = [line for line in p.stderr.splitlines() if "returned into the simulation" in line]
+    assert len(lines) == 1, p.stderr
+    assert f"controller {F}ForkReturns forked in its exchange (t=3600 s)" in lines[0]
+    assert report.read_text() == "1\n", "the child ends with status 1"
+    assert "finishing" not in p.stderr, p.stderr
+    assert _temps(tmp_path) == []

@@ -39,6 +39,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 /* The controller target that makes no exchange (inputs are held). */
 #define SIM_NO_CONTROLLER "none"
@@ -489,6 +490,9 @@ int pyctrl_sim_run_columns(const char *model, const char *controller, const char
     pyctrl_model_range *command_ranges = NULL;
     int *command_has_range = NULL, *command_warned = NULL;
     int python_controller = 0;
+    /* A fork child of the controller that returns into this loop is not the run (forks.c). */
+    const pid_t run_pid = getpid();
+    double t_close;
 
     memset(&s, 0, sizeof s);
     sim_fork_guard_arm();
@@ -694,6 +698,7 @@ int pyctrl_sim_run_columns(const char *model, const char *controller, const char
     if (have_controller) {
         progress->phase = PYCTRL_SIM_PHASE_CREATE;
         ctrl = ops->create(controller, settings, m->n_measurements, m->n_commands);
+        sim_leave_if_forked(run_pid, controller, "while being created", start_time);
         if (ctrl == NULL) {
             if (is_settings_error(ops, sim_get_error())) {
                 rc = PYCTRL_SIM_EINVAL;
@@ -735,6 +740,7 @@ int pyctrl_sim_run_columns(const char *model, const char *controller, const char
             progress->phase = PYCTRL_SIM_PHASE_EXCHANGE;
             sim_in_python_exchange = python_controller;
             i = ops->exchange(ctrl, t_k, s.cu, m->n_measurements, s.cy, m->n_commands);
+            sim_leave_if_forked(run_pid, controller, "in its exchange", t_k);
             sim_in_python_exchange = 0;
             progress->phase = PYCTRL_SIM_PHASE_INTEGRATE;
             if (i != 0) {
@@ -831,7 +837,9 @@ cleanup:
         if (python_controller && sim_python_interrupted) {
             pyctrl_interrupt_discard();
         }
+        t_close = progress->time;
         ops->destroy(ctrl);
+        sim_leave_if_forked(run_pid, controller, "while being closed", t_close);
     }
     sim_python_interrupted = 0;
     if (integ != NULL && r != NULL) {

@@ -119,6 +119,10 @@ void sim_clear_stop_request(void);
 /* Registers (once per process) the pthread_atfork child handler that
  * gives such a child default signal dispositions and no output file. */
 void sim_fork_guard_arm(void);
+/* In a process other than run_pid (a controller's fork child that came
+ * back from the call named by when, e.g. "in its exchange"): one line on
+ * stderr, then _exit(1).  Returns in run_pid. */
+void sim_leave_if_forked(pid_t run_pid, const char *controller, const char *when, double t);
 /* The parts' own child handlers, called by forks.c. */
 void sim_signals_after_fork(void);
 void sim_writer_after_fork(void);
