@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""pyctrl-sim and pyctrl simulate under controllers that fork (issue 20).
+"""pyctrl-sim and pyctrl simulate under controllers that fork or change directory (issue 20).
 
 N2: a controller's multiprocessing.Pool (fork start method) hung the run in 20-66 % of runs: its
     workers inherited the harness' SIGINT/SIGTERM handlers, so Pool.terminate()'s SIGTERM raised
@@ -8,6 +8,8 @@ N2: a controller's multiprocessing.Pool (fork start method) hung the run in 20-6
     PARALLEL at a time, each bounded by a timeout.
 N7: a controller's os.fork() child that returns from exchange() went on with the simulation
     (repeated rows in the parent's file, exit 0).
+N4: a controller's os.chdir() made a relative --output (and --final-state) land nowhere: the rows
+    stayed in a stray temporary file.
 
 The controllers are tests/fixtures/pyctrl_fixtures/forks.py.
 """
@@ -138,3 +140,31 @@ def test_a_fork_child_returning_into_the_run_is_ended_at_once(tmp_path, tool):
     assert report.read_text() == "1\n", "the child ends with status 1"
     assert "finishing" not in p.stderr, p.stderr
     assert _temps(tmp_path) == []
+
+
+# ------------------------------------------------------------------ N4: a controller's os.chdir()
+
+@pytest.mark.parametrize("tool", TOOLS)
+@pytest.mark.parametrize("ext", ["csv", "mat"])
+def test_relative_output_survives_a_controllers_chdir(tmp_path, tool, ext):
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    args, env = _command(tool, f"o.{ext}", "Chdir", {"to": str(elsewhere)})
+    p = subprocess.run(args, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / f"o.{ext}").exists(), p.stderr
+    if ext == "csv":
+        assert _csv_times(tmp_path / "o.csv") == ALL_ROWS
+    assert _temps(tmp_path) == [] and list(elsewhere.iterdir()) == []
+
+
+def test_relative_final_state_survives_a_controllers_chdir(tmp_path):
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    # An absolute --output, so that only the state file's name is relative here.
+    args, _ = _command("pyctrl-sim", tmp_path / "o.csv", "Chdir", {"to": str(elsewhere)}, "--final-state", "end.txt")
+    p = subprocess.run(args, cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stderr
+    assert "\ntime = 86400\n" in (tmp_path / "end.txt").read_text()
+    assert list(elsewhere.iterdir()) == []
+    assert _csv_times(tmp_path / "o.csv") == ALL_ROWS

@@ -493,6 +493,7 @@ int pyctrl_sim_run_columns(const char *model, const char *controller, const char
     /* A fork child of the controller that returns into this loop is not the run (forks.c). */
     const pid_t run_pid = getpid();
     double t_close;
+    char final_path[SIM_PATH_CAP];
 
     memset(&s, 0, sizeof s);
     sim_fork_guard_arm();
@@ -523,6 +524,15 @@ int pyctrl_sim_run_columns(const char *model, const char *controller, const char
     if ((initial_state != NULL && sim_state_file_supported(m, "--initial-state") != 0) ||
         (final_state != NULL && sim_state_file_supported(m, "--final-state") != 0)) {
         goto cleanup;
+    }
+    /* Written after the controller ran, which may have changed directory (paths.c). */
+    if (final_state != NULL) {
+        if (sim_absolute_path(final_state, final_path, sizeof final_path) != 0) {
+            sim_set_error("pyctrl-sim: --final-state %s: %s", final_state,
+                          errno == ENAMETOOLONG ? "the path is too long" : strerror(errno));
+            goto cleanup;
+        }
+        final_state = final_path;
     }
 
     /* -- the state to start from: defaults, then the file, then --param -- */

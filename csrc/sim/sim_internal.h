@@ -128,4 +128,12 @@ void sim_signals_after_fork(void);
 void sim_writer_after_fork(void);
 void sim_progress_after_fork(void);
 
+/* ---- paths.c ---- */
+
+/* Room for a path that sim_absolute_path makes (Linux's PATH_MAX). */
+#define SIM_PATH_CAP 4096
+/* path made absolute against the current directory (no other change),
+ * into out; -1 with errno if it does not fit or the directory is unknown. */
+int sim_absolute_path(const char *path, char *out, size_t cap);
+
 #endif /* PYCTRL_SIM_INTERNAL_H */

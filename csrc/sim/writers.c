@@ -436,7 +436,7 @@ sim_writer *sim_writer_open(const char *path, int ncols, const char *const *name
                             const double *param_values, double t0)
 {
     sim_writer *w = calloc(1, sizeof *w);
-    char tmp[PATH_MAX + 32];
+    char tmp[PATH_MAX + 32], absolute[PATH_MAX];
     FILE *fp = NULL;
     int i;
 
@@ -456,11 +456,18 @@ sim_writer *sim_writer_open(const char *path, int ncols, const char *const *name
         sim_set_error("pyctrl-sim: --output %s: unknown format, use a .csv or .mat file name", path);
         goto fail;
     }
-    if (strlen(path) >= sizeof active_final || sim_output_tmp_path(path, (long)getpid(), tmp, sizeof tmp) != 0) {
+    /* Renamed at the end, when a controller may have changed directory (paths.c). */
+    if (sim_absolute_path(path, absolute, sizeof absolute) != 0) {
+        sim_set_error("pyctrl-sim: --output %s: %s", path,
+                      errno == ENAMETOOLONG ? "the path is too long" : strerror(errno));
+        goto fail;
+    }
+    if (strlen(absolute) >= sizeof active_final ||
+        sim_output_tmp_path(absolute, (long)getpid(), tmp, sizeof tmp) != 0) {
         sim_set_error("pyctrl-sim: --output %s: the path is too long", path);
         goto fail;
     }
-    w->path = dup_string(path);
+    w->path = dup_string(absolute);
     w->tmp_path = dup_string(tmp);
     /* %.17g of a double is at most 24 characters, plus the comma. */
     w->line_cap = (size_t)ncols * 26 + 2;
@@ -471,7 +478,9 @@ sim_writer *sim_writer_open(const char *path, int ncols, const char *const *name
     }
     w->fd = open(w->tmp_path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
     if (w->fd < 0) {
-        sim_set_error("pyctrl-sim: --output %s: cannot create %s: %s", path, w->tmp_path, strerror(errno));
+        /* Named as given: the absolute name only says where the process started. */
+        sim_set_error("pyctrl-sim: --output %s: cannot create %s.%ld.tmp: %s", path, path, (long)w->owner,
+                      strerror(errno));
         goto fail;
     }
     /* The header through stdio on a duplicate, so that fclose leaves
