@@ -12,6 +12,7 @@ written in a second rather than half a minute, and the plant never holds more th
 exactly): the input of the Modelica model's table reader, and readable by anyone.  A folder
 may have either or both; when both exist they were written from the same rows.
 """
+import hashlib
 import os
 import struct
 import tempfile
@@ -45,6 +46,7 @@ class ProfilesWriter:
 
     def _open(self, name, mode):
         fd, tmp = tempfile.mkstemp(dir=self.folder, prefix=name + ".", suffix=".tmp")
+        _publish_mode(fd)
         fh = os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8", "newline": ""}))
         self._files.append((fh, tmp, self.folder / name))
         return fh
@@ -81,6 +83,62 @@ class ProfilesWriter:
             self.close()
         else:
             self.abort()
+
+
+def _publish_mode(fd):
+    """Give a file from mkstemp (0600) the mode of any other output here: 0666 less the umask.
+    The umask can only be read by setting it, so it is set back at once."""
+    mask = os.umask(0)
+    os.umask(mask)
+    os.fchmod(fd, 0o666 & ~mask)
+
+
+_DIGESTS = {}  # (path, inode, size, mtime_ns, ctime_ns) -> digest: a file is hashed once per process
+
+
+def digest(path):
+    """``"sha256:<hex>"`` of a file's bytes, read in blocks.  Memoised on the file's inode,
+    size and times, so a scenario read by many runs in one process is hashed once."""
+    st = os.stat(path)
+    memo = (str(Path(path).resolve()), st.st_ino, st.st_size, st.st_mtime_ns, st.st_ctime_ns)
+    if memo not in _DIGESTS:
+        h = hashlib.sha256()
+        with open(path, "rb") as fh:
+            for block in iter(lambda: fh.read(1 << 20), b""):
+                h.update(block)
+        _DIGESTS[memo] = "sha256:" + h.hexdigest()
+    return _DIGESTS[memo]
+
+
+def file_record(folder, name):
+    """What scenario.json records of one profiles file: its size and digest."""
+    path = Path(folder) / name
+    return {"bytes": os.path.getsize(path), "sha256": digest(path)}
+
+
+def verify(folder, recorded):
+    """Why the profiles files of ``folder`` are not the ones ``recorded`` ({name: file_record}),
+    or "" when each recorded file is there with its size and digest.  A profiles file that is
+    present but not recorded counts as a mismatch too: nothing vouches for its content."""
+    d = Path(folder)
+    if not isinstance(recorded, dict) or not recorded:
+        return "scenario.json records no digest of its profiles (written by an older pyctrl)"
+    for name in (BIN, CSV):
+        path = d / name
+        rec = recorded.get(name)
+        if rec is None:
+            if path.is_file():
+                return f"{name} is there but scenario.json records no digest of it"
+            continue
+        if not path.is_file():
+            return f"{name} is missing"
+        size = os.path.getsize(path)
+        if not isinstance(rec, dict) or size != rec.get("bytes"):
+            return f"{name} has {size} bytes, scenario.json records {rec.get('bytes') if isinstance(rec, dict) else rec!r}"
+        got = digest(path)
+        if got != rec.get("sha256"):
+            return f"{name} has content {got[:15]}..., scenario.json records {str(rec.get('sha256'))[:15]}..."
+    return ""
 
 
 def _bin_header(path):
@@ -158,6 +216,7 @@ def ensure_csv(folder, chunk_rows=44640):
     all_names, offset, rows = _bin_header(d / BIN)
     table = np.memmap(d / BIN, dtype="<f8", mode="r", offset=offset, shape=(rows, len(all_names)))
     fd, tmp = tempfile.mkstemp(dir=d, prefix=CSV + ".", suffix=".tmp")
+    _publish_mode(fd)
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
             fh.write(",".join(all_names) + "\n")

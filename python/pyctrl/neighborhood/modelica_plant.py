@@ -432,8 +432,8 @@ def run_case(target, settings, period, directory, seed=0, scenario_dir=None, wea
         record_ident = None
     record = {"key": key, "identity": identity, "strategy": target, "target": resolved,
               "settings": settings, "period": period, "seed": int(seed),
-              "scenario": str(scen_dir.resolve()), "start_time": meta["start"],
-              "window_start_time": window.start, "stop_time": stop, "warmup_days": warmup_days,
+              "scenario": str(scen_dir.resolve()), "scenario_sha256": _run.content_id(meta),
+              "start_time": meta["start"], "window_start_time": window.start, "stop_time": stop, "warmup_days": warmup_days,
               "sample_period": float(sample_period), "rtol": rtol, "model": MODEL, "plant": "modelica",
               "executable": str(exe), "stats": dict(stats, **build_times)}
     if record_ident is not None:

@@ -59,7 +59,8 @@ from .periods import CALENDAR_YEAR, DAY_S, YEAR_DAYS, parse_period
 #: memory and in timeseries.npz), so that a year fits in memory; shorter ones keep every column.
 LONG_RUN_DAYS = 31
 from .. import _profiles
-from .scenario import DEFAULT_PV_FACTOR, FORMAT, PV_FACTOR_MAX, pv_factor_ok, read_scenario, write_scenario
+from .scenario import (DEFAULT_PV_FACTOR, FORMAT, PV_FACTOR_MAX, check_folder, content_id, made_by_change,
+                       pv_factor_ok, read_scenario, write_scenario)
 from .sweep import METRIC_KEYS
 
 MODEL = "neighborhood"
@@ -314,6 +315,7 @@ def ensure_scenario(period, seed, directory, weather=None, pv_factor=DEFAULT_PV_
     """
     d = Path(directory)
     if (d / "scenario.json").exists():
+        # A folder the user named: never rewritten here, so anything wrong with it is an error.
         meta, why = _read_meta(d)
         if meta is None:
             raise SettingsError(f"scenario folder {d}: {why}; make it again with "
@@ -323,13 +325,34 @@ def ensure_scenario(period, seed, directory, weather=None, pv_factor=DEFAULT_PV_
             raise SettingsError(f"scenario folder {d} is not the scenario of this run: {diff}; "
                                 "give matching --period/--seed/--weather/--pv-factor (a run's scenario "
                                 "spans its warm-up too), or another folder")
+        why = made_by_change(meta) or check_folder(d, meta)
+        if why:
+            raise SettingsError(f"scenario folder {d}: {why}; make it again with `pyctrl neighborhood scenario` "
+                                "(same --period/--seed/--weather) or give another folder")
         return d
+    # A folder of scenarios: each one is a cache of what this code generates, so one that was
+    # made by other generators, edited or damaged is made again rather than read.
     target = d / _slug(period, seed, weather, pv_factor)
     meta, _ = _read_meta(target)
-    if meta is not None and not _scenario_mismatch(meta, period, seed, weather, pv_factor):
+    if meta is not None and not (_scenario_mismatch(meta, period, seed, weather, pv_factor)
+                                 or made_by_change(meta) or check_folder(target, meta)):
         return target
     write_scenario(target, period, seed, weather, pv_factor=pv_factor)
     return target
+
+
+def scenario_change(record, scen_dir):
+    """"" when the run recorded in ``record`` (run.json) read the scenario now in ``scen_dir``,
+    else why not: a run is only as current as the profiles it read."""
+    meta, why = _read_json_object(Path(scen_dir) / "scenario.json")
+    if meta is None:
+        return f"its scenario {scen_dir}: {why}"
+    had, now = record.get("scenario_sha256"), content_id(meta)
+    if had is None:
+        return "run.json does not record the scenario it read (written by an older pyctrl)"
+    if had != now:
+        return f"it read scenario profiles {str(had)[:15]}..., {scen_dir} now holds {str(now)[:15]}..."
+    return ""
 
 
 def _wants_scenario(target):
@@ -445,7 +468,7 @@ def run_case(target, settings, period, directory, seed=0, scenario_dir=None, wea
         settings = {**fitted, "report": str(mpc_report), "report_from": parse_period(period).start, **settings}
     record = {"key": key, "identity": identity, "strategy": target, "target": resolved,
               "settings": settings, "period": period, "seed": int(seed),
-              "scenario": str(scen_dir.resolve()), "start_time": meta["start"],
+              "scenario": str(scen_dir.resolve()), "scenario_sha256": content_id(meta), "start_time": meta["start"],
               "window_start_time": window.start, "stop_time": meta["stop"], "warmup_days": warmup_days,
               "sample_period": float(sample_period), "rtol": rtol, "model": MODEL}
     # A long run keeps the plant's sums and totals only (the metrics are the same, see

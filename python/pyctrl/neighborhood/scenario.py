@@ -9,6 +9,9 @@ DIR/scenario.json
     ...} plus the sizing figures (``pv_sizing``: the method, factor and cache key;
     ``annual_hp_kwh``, ``annual_use_kwh``, ``pv_yield_kwh_per_kwp``, ``pv_use_ratio`` per
     dwelling; ``annual_dhw_l45``) and the column list.
+    ``made_by`` (the SHA-256 of the profile generators' sources and of the plant library that
+    sized the PV: :func:`made_by`) and ``files`` (the size and SHA-256 of each profiles file,
+    written last): what a reader checks before it trusts the folder (:func:`check_folder`).
 DIR/profiles.bin and DIR/profiles.csv
     the table with columns
     ``time,T_out,I_sol_s,P_pv_avail[1..N],P_load[1..N],dhw[1..N],T_set[1..N],Q_int[1..N]``,
@@ -215,6 +218,7 @@ def _sized(period, seed, weather, n_dwellings, pv_factor, cache_dir, context):
         "pv_use_ratio": [float(x) for x in produced / use.use_kwh],
         "pv_use_ratio_total": float(produced.sum() / use.use_kwh.sum()),
     })
+    meta["made_by"] = made_by()
     # The household figures are the ones the sizing used (the same occupants' year).
     return ctx, per, kwp, meta
 
@@ -234,11 +238,54 @@ def generate(period="winter", seed=0, weather=None, n_dwellings=N_DWELLINGS, pv_
     return Scenario(meta, column_names(n_dwellings), ctx.data(per.start, per.stop, kwp))
 
 
+def made_by():
+    """What made a scenario's profiles, as recorded in scenario.json: the SHA-256 of the
+    generators' sources and of the plant library whose yearly use sized the PV
+    (:func:`.sizing.plant_identity`).  A folder made by other ones is not this code's scenario."""
+    from .sizing import plant_identity
+
+    plant = plant_identity()
+    return {"generators_sha256": plant["generators_sha256"], "plant_library_sha256": plant["library_sha256"]}
+
+
+def made_by_change(meta):
+    """"" when ``meta`` (scenario.json) was made by this code (:func:`made_by`), else what differs."""
+    have, want = meta.get("made_by"), made_by()
+    if not isinstance(have, dict):
+        return "scenario.json does not record what made it (written by an older pyctrl)"
+    what = {"generators_sha256": "profile generators", "plant_library_sha256": "plant library"}
+    diff = [f"{what[k]} {str(have.get(k))[:8]} -> {want[k][:8]}" for k in want if have.get(k) != want[k]]
+    return ("it was made by other " + ", ".join(diff)) if diff else ""
+
+
+def check_folder(directory, meta=None):
+    """Why the scenario folder cannot be trusted ("" when it can): its profiles files must be
+    the ones scenario.json records (size and SHA-256; a damaged, edited or foreign file fails)."""
+    d = Path(directory)
+    if meta is None:
+        try:
+            meta = json.loads((d / "scenario.json").read_text(encoding="utf-8"))
+        except (OSError, ValueError) as e:
+            return f"scenario.json is unreadable ({e})"
+    return _profiles.verify(d, meta.get("files") if isinstance(meta, dict) else None)
+
+
+def content_id(meta):
+    """The identity of what a run reads from a scenario: profiles.bin's SHA-256 (the C plant's
+    input; profiles.csv is written from it), else profiles.csv's."""
+    files = meta.get("files") or {}
+    rec = files.get(_profiles.BIN) or files.get(_profiles.CSV) or {}
+    return rec.get("sha256")
+
+
 def _csv_wanted(meta, csv):
     return (meta["stop"] - meta["start"]) <= CSV_MAX_DAYS * 86400.0 if csv is None else bool(csv)
 
 
 def _write_meta(out, meta):
+    # The digests last, from the files as they are on disk: what every later reader checks.
+    meta["files"] = {name: _profiles.file_record(out, name) for name in (_profiles.BIN, _profiles.CSV)
+                     if (out / name).is_file()}
     _atomic.write_json(out / "scenario.json", meta, indent=1)
 
 
@@ -255,6 +302,7 @@ def write(scenario, out_dir, csv=None):
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     want_csv = _csv_wanted(scenario.meta, csv)
+    _drop(out, "scenario.json")
     with _profiles.ProfilesWriter(out, scenario.names, csv=want_csv) as w:
         w.append(scenario.data)
     if not want_csv:
@@ -285,8 +333,14 @@ def write_scenario(out_dir, period="winter", seed=0, weather=None, n_dwellings=N
 
 def ensure_csv(directory):
     """Write the folder's profiles.csv from its profiles.bin if it has none (the Modelica
-    model's tables read text); returns its path."""
-    return _profiles.ensure_csv(directory)
+    model's tables read text), and record its digest in scenario.json; returns its path."""
+    d = Path(directory)
+    had = (d / _profiles.CSV).is_file()
+    path = _profiles.ensure_csv(d)
+    if not had:
+        meta = json.loads((d / "scenario.json").read_text(encoding="utf-8"))
+        _write_meta(d, meta)
+    return path
 
 
 def read_scenario(directory):

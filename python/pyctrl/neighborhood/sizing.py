@@ -170,8 +170,8 @@ def plant_identity():
         sources = hashlib.sha256()
         for name in ("occupancy.py", "pv.py", "_weather.py", "scenario.py", "sizing.py"):
             sources.update(name.encode() + b"\0" + (here / name).read_bytes())
-        weather_py = here.parent / "weather.py"
-        sources.update(b"weather.py\0" + weather_py.read_bytes())
+        for name in ("weather.py", "_profiles.py"):  # the weather reader; the writer of the profiles' bytes
+            sources.update(name.encode() + b"\0" + (here.parent / name).read_bytes())
         _plant_id[memo] = {"model": MODEL, "parameters": params, "library_sha256": _sha256_file(lib),
                            "generators_sha256": sources.hexdigest(), "pyctrl_version": __version__}
     return _plant_id[memo]
