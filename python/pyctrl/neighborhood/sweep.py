@@ -385,13 +385,18 @@ def completed_row(case, period, out, seed=0, weather=None, key=None, plant="c", 
     return row
 
 
-def _completed(case, period, out, seed, weather, key, plant="c", warmup_days=None, window_hours=None):
+def _completed(case, period, out, seed, weather, key, plant="c", warmup_days=None, window_hours=None,
+               scenario=None):
+    """(row, "") of a finished run, else (None, why).  ``scenario``: the scenario folder the run
+    must have read (as it is now); None skips that check."""
     from . import run as nbh_run
 
     d = run_dir(out, period, case, seed, weather, key, plant, warmup_days, window_hours)
     why, record, metrics = nbh_run.check_run(d, key or d.name.rsplit("-", 1)[1])
     if not why and record.get("plant", "c") != plant:  # a key is a plant's: only a forged run.json gets here
         why = f"run.json is of the {record.get('plant', 'c')} plant, this sweep runs the {plant} plant"
+    if not why and scenario is not None:
+        why = nbh_run.scenario_change(record, scenario)
     if why:
         return None, why
     row = _base_row(case, period, int(seed), plant)
@@ -711,15 +716,19 @@ class _Worker:
 
     def finished_row(self):
         """The row of this worker's run if its outputs are complete (it finished), else None."""
+        return self.finished_row_of(self.spec)
+
+    @staticmethod
+    def finished_row_of(spec):
+        """The row of the run of ``spec`` if its outputs are complete (it finished), else None."""
         from . import run as nbh_run
 
-        why, _, metrics = nbh_run.check_run(self.spec["dir"], self.spec["key"])
+        why, _, metrics = nbh_run.check_run(spec["dir"], spec["key"])
         if why:
             return None
-        row = _base_row(Case(**self.spec["case"]), self.spec["period"], self.spec["seed"], self.spec.get("plant", "c"))
+        row = _base_row(Case(**spec["case"]), spec["period"], spec["seed"], spec.get("plant", "c"))
         row.update(_metric_values(metrics))
-        row.update({"key": self.spec["key"], "dir": self.spec["dir"], "note": self.spec.get("note", ""),
-                    "status": "ok"})
+        row.update({"key": spec["key"], "dir": spec["dir"], "note": spec.get("note", ""), "status": "ok"})
         return row
 
     @staticmethod
@@ -729,9 +738,35 @@ class _Worker:
                 os.unlink(d / name)
 
 
+_TASKS_LOCK = None  # made on first use: a Dask worker process's registry of the runs it started
+_TASKS = {}        # stop token -> the _Worker processes of that sweep's running tasks
+_STOPPED = set()   # stop tokens of sweeps that have been stopped: their late tasks do not start
+
+
+def _tasks_lock():
+    global _TASKS_LOCK
+    if _TASKS_LOCK is None:
+        import threading
+
+        _TASKS_LOCK = threading.Lock()
+    return _TASKS_LOCK
+
+
 def run_isolated(spec, timeout=DEFAULT_RUN_TIMEOUT_S, pdeathsig=False):
-    """Run one spec in a worker process, wait for it and return its row (the Dask task)."""
-    w = _Worker(spec, timeout, pdeathsig=pdeathsig)
+    """Run one spec in a worker process, wait for it and return its row (the Dask task).
+
+    A spec with a ``stop_token`` registers its process under that token, so that
+    :func:`stop_tasks` (run by the stopped sweep on every Dask worker) can end it: cancelling
+    a Dask future does not stop a task that is already running."""
+    token = spec.get("stop_token")
+    with _tasks_lock():
+        if token in _STOPPED:
+            case = Case(**spec["case"])
+            return dict(_base_row(case, spec["period"], spec["seed"], spec.get("plant", "c")), key=spec["key"],
+                        dir=spec["dir"], status="interrupted", note="not run: the sweep was stopped")
+        w = _Worker(spec, timeout, pdeathsig=pdeathsig)
+        if token is not None:
+            _TASKS.setdefault(token, set()).add(w)
     try:
         while True:
             rc = w.poll()
@@ -741,41 +776,124 @@ def run_isolated(spec, timeout=DEFAULT_RUN_TIMEOUT_S, pdeathsig=False):
     finally:
         if w.proc.poll() is None:  # cancelled, or this process is going away
             w.kill()
+        with _tasks_lock():
+            _TASKS.get(token, set()).discard(w)
+
+
+def stop_tasks(token):
+    """End every run process of the sweep ``token`` in this process, and refuse its later
+    tasks; returns how many were running.  Run on each Dask worker by a stopped sweep
+    (``client.run``), which releases its lock only when every worker has answered."""
+    with _tasks_lock():
+        _STOPPED.add(token)
+        running = list(_TASKS.pop(token, ()))
+    for w in running:
+        w.kill()
+    for w in running:
+        with contextlib.suppress(Exception):
+            w.proc.wait(timeout=5)
+    return len(running)
 
 
 # --------------------------------------------------------------------------- the sweep
 
+#: Seconds from the first SIGINT/SIGTERM to the watchdog's hard stop, should the orderly stop
+#: (which takes well under a second) not have ended the sweep by then.
+STOP_GRACE_S = 3.0
+
+
 class _Stop:
-    """SIGINT/SIGTERM while a sweep runs: the first asks it to stop, the second ends it at once."""
+    """SIGINT/SIGTERM while a sweep runs: the first asks it to stop, the second ends it at once.
+
+    The handler only records the signal: every loop of the sweep (planning, preparing,
+    dispatching, waiting) polls :attr:`signum` at least every 0.1 s and leaves by raising
+    :class:`SweepInterrupted` itself.  An exception raised from a handler lands wherever the
+    main thread happens to be, and there it can be swallowed (an "exception ignored" callback
+    was seen to drop one, and the sweep went on for 43 minutes).  As a second line, a watchdog
+    thread is woken by the signal through ``signal.set_wakeup_fd``, at C level, even while the
+    main thread is busy in C; :data:`STOP_GRACE_S` after the first signal, or at once on a
+    second one, it kills every worker and ends the process."""
 
     def __init__(self):
         self.signum = None
         self.workers = []
-        self.preparing = True
+        self.helpers = []   # process groups of the preparation helpers
         self._old = {}
+        self._wakeup = None
+        self._old_wakeup = -1
+        self._done = None
 
     def __enter__(self):
         import threading
 
-        if threading.current_thread() is threading.main_thread():
-            for s in (signal.SIGINT, signal.SIGTERM):
-                self._old[s] = signal.signal(s, self._handle)
+        if threading.current_thread() is not threading.main_thread():
+            return self
+        r, w = os.pipe()
+        os.set_blocking(w, False)
+        self._wakeup, self._done = (r, w), threading.Event()
+        self._old_wakeup = signal.set_wakeup_fd(w, warn_on_full_buffer=False)
+        for s in (signal.SIGINT, signal.SIGTERM):
+            self._old[s] = signal.signal(s, self._handle)
+        threading.Thread(target=self._watchdog, name="pyctrl.sweep.stop-watchdog", daemon=True).start()
         return self
 
     def __exit__(self, *exc):
         for s, h in self._old.items():
             signal.signal(s, h)
+        if self._wakeup is not None:
+            signal.set_wakeup_fd(self._old_wakeup)
+            self._done.set()
+            os.close(self._wakeup[1])  # wakes the watchdog, which closes the read end
+
+    def check(self):
+        """Raise :class:`SweepInterrupted` (no rows) if a stop was asked for."""
+        if self.signum is not None:
+            raise SweepInterrupted([], self.signum)
 
     def _handle(self, signum, frame):
         if self.signum is not None:  # second signal: stop hard
-            for w in list(self.workers):
-                w.kill()
-            os._exit(128 + signum)
+            self._hard_stop(signum)
         self.signum = signum
         print(f"\npyctrl neighborhood sweep: {_signal_name(signum)}: stopping; finished runs are kept "
               "(send it again to stop at once)", file=sys.stderr, flush=True)
-        if self.preparing:  # building scenarios: nothing to keep yet, leave the Python code now
-            raise SweepInterrupted([], signum)
+
+    def _hard_stop(self, signum, why=""):
+        for w in list(self.workers):
+            w.kill()
+        for pgid in list(self.helpers):
+            with contextlib.suppress(OSError):
+                os.killpg(pgid, signal.SIGKILL)
+        if why:
+            with contextlib.suppress(Exception):
+                os.write(2, f"pyctrl neighborhood sweep: {why}\n".encode())
+        os._exit(128 + signum)
+
+    def _watchdog(self):
+        import select
+
+        r = self._wakeup[0]
+        first = deadline = None
+        try:
+            while not self._done.is_set():
+                timeout = None if deadline is None else max(0.0, deadline - time.monotonic())
+                ready, _, _ = select.select([r], [], [], timeout)
+                if self._done.is_set():
+                    return
+                if not ready:  # the grace ran out and the sweep is still here
+                    self._hard_stop(first, f"{_signal_name(first)}: the sweep did not stop within "
+                                           f"{STOP_GRACE_S:g} s; ended by its watchdog")
+                data = os.read(r, 64)
+                if not data:
+                    return
+                for signum in data:
+                    if signum not in (signal.SIGINT, signal.SIGTERM):
+                        continue
+                    if first is None:
+                        first, deadline = signum, time.monotonic() + STOP_GRACE_S
+                    else:  # a second signal, which the Python handler may not get to run
+                        self._hard_stop(signum)
+        finally:
+            os.close(r)
 
 
 def check_output_dir(out):
@@ -823,32 +941,56 @@ def _prepare_seed(seed, periods, root, weather, identify, warmup_days=None, plan
     return folders
 
 
-def _prepare(seeds, periods_of, root, weather, identify_of, workers, warmup_days=None, plant="c"):
-    """{(period, seed): scenario folder}, the seeds prepared in parallel (``workers`` processes)
-    when there are several.  A stop (SIGINT/SIGTERM) ends the helper processes at once."""
-    jobs = [s for s in seeds if periods_of.get(s)]
-    if len(jobs) <= 1 or (workers or os.cpu_count() or 1) <= 1:
-        return {(p, s): f for s in jobs
-                for p, f in _prepare_seed(s, periods_of[s], root, weather, identify_of.get(s, []), warmup_days,
-                                          plant).items()}
+def _helper_init():
+    """A preparation helper: its own process group (the sweep kills it with what it started),
+    and the default dispositions, not the sweep's handlers, for the signals it inherits."""
+    os.setpgrp()
+    signal.set_wakeup_fd(-1)
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, signal.SIG_DFL)
+
+
+def _prepare(seeds, periods_of, root, weather, identify_of, workers, warmup_days=None, plant="c", stop=None):
+    """{(period, seed): scenario folder}, each seed prepared in a helper process (``workers``
+    at a time), while this process polls ``stop`` (a :class:`_Stop`): building a scenario or
+    identifying the MPC's model takes seconds to minutes in numpy and pyctrl-sim, and a stop
+    must not wait for it.  A stop kills the helpers' process groups and raises
+    :class:`SweepInterrupted`."""
     import concurrent.futures as cf
     import multiprocessing as mp
 
+    jobs = [s for s in seeds if periods_of.get(s)]
+    if not jobs:
+        return {}
     found = {}
     ex = cf.ProcessPoolExecutor(max_workers=min(workers or os.cpu_count() or 1, len(jobs)),
-                                mp_context=mp.get_context("fork"))
+                                mp_context=mp.get_context("fork"), initializer=_helper_init)
+
+    def helpers():
+        return [proc.pid for proc in list((getattr(ex, "_processes", None) or {}).values())]
+
     try:
         futs = {ex.submit(_prepare_seed, s, periods_of[s], root, weather, identify_of.get(s, []), warmup_days,
                           plant): s
                 for s in jobs}
-        for f in cf.as_completed(futs):
-            found.update({(p, futs[f]): d for p, d in f.result().items()})
+        pending = set(futs)
+        while pending:
+            if stop is not None:
+                stop.helpers = helpers()
+                stop.check()
+            done, pending = cf.wait(pending, timeout=0.05, return_when=cf.FIRST_COMPLETED)
+            for f in done:
+                found.update({(p, futs[f]): d for p, d in f.result().items()})
     except BaseException:
-        for proc in list((getattr(ex, "_processes", None) or {}).values()):  # no helper outlives a stop
-            with contextlib.suppress(Exception):
-                proc.kill()
+        for pid in helpers():  # no helper, nor what it started, outlives a stop or a failure
+            for kill in (os.killpg, os.kill):
+                with contextlib.suppress(OSError):
+                    kill(pid, signal.SIGKILL)
         ex.shutdown(wait=False, cancel_futures=True)
         raise
+    finally:
+        if stop is not None:
+            stop.helpers = []
     ex.shutdown()
     return found
 
@@ -907,59 +1049,88 @@ def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True,
         _stop_time(period, window_hours)
     out = check_output_dir(out).resolve()
     weather = None if weather in (None, "synthetic") else str(Path(weather).resolve())
-    with hold(out), _Stop() as stop:
-        rows, todo, bar = [], [], None
-        try:
-            for s in seeds:
-                s_out = seed_dir(out, s, seeds)
-                for period in periods:
-                    for case in cases:
-                        identity = run_identity(case, period, s, weather, plant, warmup_days, window_hours)
-                        key = nbh_run.run_key(identity)
-                        d = run_dir(s_out, period, case, key=key)
-                        done, why = _completed(case, period, s_out, s, weather, key, plant)
-                        if done:
-                            rows.append(done)
-                        else:
-                            todo.append((case, period, s, key, d, _why_redone(d, why, identity), identity))
-            bar = _Progress(len(todo), len(rows), enabled=progress)
-            # Scenarios (and the MPC's identification) first, once per period and seed, so that
-            # workers only read them; the seeds in parallel.
-            periods_of, identify_of = {}, {}
-            for case, period, s, *_ in todo:
-                periods_of.setdefault(s, {})[period] = None
-                if _wants_identification(case):
-                    identify_of.setdefault(s, {})[period] = None
-            scenarios = _prepare(seeds, {s: list(v) for s, v in periods_of.items()}, out / "scenarios", weather,
-                                 {s: list(v) for s, v in identify_of.items()}, workers if dask is None else 1,
-                                 warmup_days, plant)
-            if plant == "modelica" and todo and dask is None:
-                # One compile (minutes) here, not one per worker racing for the cache.
-                from . import modelica_plant
+    # The scheduler first: an address that does not answer must fail before minutes of scenarios.
+    client = _dask_client(dask) if dask is not None else None
+    try:
+        with hold(out), _Stop() as stop:
+            return _execute(cases, periods, out, seeds, weather, plant, warmup_days, window_hours, workers,
+                            client, run_timeout, progress, stop)
+    finally:
+        if client is not None and client is not dask:
+            client.close()
 
-                modelica_plant.build()
-            stop.preparing = False
-            if stop.signum is not None:
-                raise SweepInterrupted([], stop.signum)
-            specs = [{"case": asdict(case), "period": period, "out": str(seed_dir(out, s, seeds)), "seed": s,
-                      "scenario": str(scenarios[(period, s)]), "weather": weather,
-                      "key": key, "dir": str(d), "note": note, "plant": plant, "warmup_days": warmup_days,
-                      "window_hours": window_hours, "identity": identity}
-                     for case, period, s, key, d, note, identity in todo]
-            if specs:
-                dispatch = _dispatch_dask if dask is not None else _dispatch_local
-                rows += dispatch(specs, dask if dask is not None else workers, run_timeout or None, bar, stop)
-        except SweepInterrupted as e:
-            rows += e.rows
-            done_keys = {r.get("key") for r in rows}
-            rows += [dict(_base_row(case, period, s, plant), key=key, dir=str(d), status="interrupted", note="not run")
-                     for case, period, s, key, d, *_ in todo if key not in done_keys]
-            _link_latest(rows)
-            raise SweepInterrupted(_ordered(rows, cases, periods), e.signum) from None
-        finally:
-            if bar is not None:
-                bar.close()
+
+def _execute(cases, periods, out, seeds, weather, plant, warmup_days, window_hours, workers, client,
+             run_timeout, progress, stop):
+    """:func:`execute` once its arguments are checked, holding the lock, with ``stop`` armed.
+
+    Order: plan every run (its identity and key); make or check the scenario of every (period,
+    seed) the sweep covers, since a finished run is only kept if it read the scenario as it now
+    is (:func:`pyctrl.neighborhood.run.scenario_change`); then the MPC's identification for the
+    periods that still have its runs to do; then the runs.  Each phase polls ``stop``."""
+    from . import run as nbh_run
+
+    rows, planned, todo, bar = [], [], [], None
+    try:
+        for s in seeds:
+            s_out = seed_dir(out, s, seeds)
+            for period in periods:
+                for case in cases:
+                    stop.check()
+                    identity = run_identity(case, period, s, weather, plant, warmup_days, window_hours)
+                    key = nbh_run.run_key(identity)
+                    planned.append((case, period, s, key, run_dir(s_out, period, case, key=key), identity))
+        # Scenarios of every (period, seed), including those whose runs all look finished.
+        periods_of = {}
+        for _, period, s, *_ in planned:
+            periods_of.setdefault(s, {})[period] = None
+        scenarios = _prepare(seeds, {s: list(v) for s, v in periods_of.items()}, out / "scenarios", weather,
+                             {}, workers if client is None else 1, warmup_days, plant, stop)
+        for case, period, s, key, d, identity in planned:
+            stop.check()
+            done, why = _completed(case, period, seed_dir(out, s, seeds), s, weather, key, plant,
+                                   scenario=scenarios[(period, s)])
+            if done:
+                rows.append(done)
+            else:
+                todo.append((case, period, s, key, d, _why_redone(d, why, identity), identity))
+        bar = _Progress(len(todo), len(rows), enabled=progress)
+        identify_of = {}
+        for case, period, s, *_ in todo:
+            if _wants_identification(case):
+                identify_of.setdefault(s, {})[period] = None
+        if identify_of:  # the fits then sit in their caches for the workers, which only read them
+            _prepare(seeds, {s: list(v) for s, v in identify_of.items()}, out / "scenarios", weather,
+                     {s: list(v) for s, v in identify_of.items()}, workers if client is None else 1,
+                     warmup_days, plant, stop)
+        if plant == "modelica" and todo and client is None:
+            # One compile (minutes) here, not one per worker racing for the cache.
+            from . import modelica_plant
+
+            modelica_plant.build()
+        stop.check()
+        token = f"{os.getpid()}-{time.time_ns()}"
+        specs = [{"case": asdict(case), "period": period, "out": str(seed_dir(out, s, seeds)), "seed": s,
+                  "scenario": str(scenarios[(period, s)]), "weather": weather,
+                  "key": key, "dir": str(d), "note": note, "plant": plant, "warmup_days": warmup_days,
+                  "window_hours": window_hours, "identity": identity, "stop_token": token}
+                 for case, period, s, key, d, note, identity in todo]
+        if specs:
+            if client is not None:
+                rows += _dispatch_dask(specs, client, run_timeout or None, bar, stop)
+            else:
+                rows += _dispatch_local(specs, workers, run_timeout or None, bar, stop)
+    except SweepInterrupted as e:
+        rows += e.rows
+        done_keys = {r.get("key") for r in rows}
+        rows += [dict(_base_row(case, period, s, plant), key=key, dir=str(d), status="interrupted", note="not run")
+                 for case, period, s, key, d, *_ in planned if key not in done_keys]
         _link_latest(rows)
+        raise SweepInterrupted(_ordered(rows, cases, periods), e.signum) from None
+    finally:
+        if bar is not None:
+            bar.close()
+    _link_latest(rows)
     return _ordered(rows, cases, periods)
 
 
@@ -1031,7 +1202,9 @@ def _dispatch_local(specs, workers, timeout, bar, stop):
     return rows
 
 
-def _dispatch_dask(specs, dask, timeout, bar, stop):
+def _dask_client(dask):
+    """A distributed.Client for ``dask`` (an address, or a Client given by the caller), or a
+    :class:`SettingsError` naming the address when the scheduler cannot be reached."""
     try:
         from distributed import Client
     except ImportError:
@@ -1039,38 +1212,62 @@ def _dispatch_dask(specs, dask, timeout, bar, stop):
 
         raise SettingsError(_optional.message("distributed", "--dask")) from None
     if isinstance(dask, Client):
-        client = dask
-    else:
-        try:
-            client = Client(dask)
-        except Exception as e:  # OSError, TimeoutError, ValueError for a malformed address
-            raise SettingsError(f"--dask {dask}: cannot connect to the scheduler: {_error_text(e)}") from None
-    rows = []
+        return dask
     try:
-        futures = {client.submit(run_isolated, s, timeout, pure=False): s for s in specs}
-        try:
-            while futures:
-                if stop.signum is not None:
-                    raise SweepInterrupted(rows, stop.signum)
-                for fut in [f for f in futures if f.done()]:
-                    spec = futures.pop(fut)
-                    try:
-                        row = fut.result()
-                    except Exception as e:  # the Dask worker itself died (KilledWorker), cancelled...
-                        case = Case(**spec["case"])
-                        row = dict(_base_row(case, spec["period"], spec["seed"], spec.get("plant", "c")),
-                                   key=spec["key"], dir=spec["dir"],
-                                   status=f"{case.target}: Dask task failed: {_error_text(e)}"[:500])
-                    rows.append(row)
-                    bar.update(row)
-                time.sleep(0.1)
-        finally:
-            if futures:
-                client.cancel(list(futures))
+        return Client(dask, timeout=DASK_CONNECT_TIMEOUT_S)
+    except Exception as e:  # OSError, TimeoutError, ValueError for a malformed address
+        raise SettingsError(f"--dask {dask}: cannot connect to the scheduler: {_error_text(e)}") from None
+
+
+#: Seconds to reach a Dask scheduler before the sweep gives up (before any work).
+DASK_CONNECT_TIMEOUT_S = 10
+#: Seconds a stopped Dask sweep waits for its workers to confirm that its runs are ended.
+DASK_STOP_TIMEOUT_S = 10
+
+
+def _dispatch_dask(specs, client, timeout, bar, stop):
+    rows = []
+    futures = {client.submit(run_isolated, s, timeout, pure=False): s for s in specs}
+    try:
+        while futures:
+            if stop.signum is not None:
+                raise SweepInterrupted(rows, stop.signum)
+            for fut in [f for f in futures if f.done()]:
+                spec = futures.pop(fut)
+                try:
+                    row = fut.result()
+                except Exception as e:  # the Dask worker itself died (KilledWorker), cancelled...
+                    case = Case(**spec["case"])
+                    row = dict(_base_row(case, spec["period"], spec["seed"], spec.get("plant", "c")),
+                               key=spec["key"], dir=spec["dir"],
+                               status=f"{case.target}: Dask task failed: {_error_text(e)}"[:500])
+                rows.append(row)
+                bar.update(row)
+            time.sleep(0.05)
     finally:
-        if client is not dask:
-            client.close()
+        if futures:
+            _stop_dask_runs(client, futures, specs[0]["stop_token"], rows, bar)
     return rows
+
+
+def _stop_dask_runs(client, futures, token, rows, bar):
+    """Cancel the sweep's Dask tasks and end the runs already going on the workers (a cancel
+    alone leaves them running, to write their results after the lock is gone); a run that had
+    finished by then is kept in ``rows``."""
+    client.cancel(list(futures))
+    try:
+        client.run(stop_tasks, token, wait=True, on_error="ignore")
+    except TypeError:  # distributed releases without on_error
+        with contextlib.suppress(Exception):
+            client.run(stop_tasks, token, wait=True)
+    except Exception as e:
+        print(f"pyctrl neighborhood sweep: could not confirm that the Dask workers ended their runs: "
+              f"{_error_text(e)}", file=sys.stderr)
+    for spec in futures.values():
+        row = _Worker.finished_row_of(spec)
+        if row is not None:
+            rows.append(row)
+            bar.update(row)
 
 
 class _Progress:
