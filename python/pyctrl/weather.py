@@ -31,10 +31,11 @@ temperature, 9999 for radiation, 999 for wind speed).  Both readers, this one an
 refuse a file whose dry bulb or radiation holds such a marker, a NaN or any value out of its
 physical range, naming the file, line and field (this one also checks the wind speed, which
 only Python reads): a gap has to be filled before the file is used, as a silent 99.9 degC
-would be simulated as weather.  This reader also refuses what no station records between
+would be simulated as weather.  Both also refuse what no station records between
 neighbouring hours (:data:`SPIKE_K`: a dry bulb more than 15 K away from both neighbours, in the
 same direction) and hourly irradiance at or above the extraterrestrial value
-(:data:`IRRADIANCE_LIMIT`, 1408 W/m2); the C reader does not make these two checks.
+(:data:`IRRADIANCE_LIMIT`, 1408 W/m2), with the same thresholds (csrc/models/weather.h,
+checked by tests/test_weather_c_spikes.py) and the same message.
 """
 from __future__ import annotations
 
