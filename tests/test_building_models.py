@@ -13,13 +13,14 @@ import pytest
 
 import pyctrl
 from pyctrl import _paths
+from pyctrl import weather as weather_files
 from pyctrl.errors import SimulationError
 
 WEEK = 7 * 86400.0
 JAN_10 = 9 * 86400.0
-MOS = Path(__file__).resolve().parents[2] / "shared" / "data" / "weather" / "BEL_VLG_Uccle.064470_TMYx.2007-2021.mos"
+MOS = weather_files.bundled("uccle-mos")  # shipped with pyctrl: every clone has it
 WEATHERS = [pytest.param(None, id="default"),
-            pytest.param(MOS, id="uccle", marks=pytest.mark.skipif(not MOS.exists(), reason=f"{MOS} not found"))]
+            pytest.param(MOS, id="uccle")]
 
 
 def _states(model):

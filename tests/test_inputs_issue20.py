@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pyctrl import weather as pyctrl_weather
 from pyctrl.errors import SettingsError
 
 REPO = Path(__file__).resolve().parents[1]
@@ -279,9 +280,7 @@ def test_n10_fmu_export_controller_classifies_a_constructor_typeerror_as_simulat
 
 # ------------------------------------------------------------------------------------------ N12
 
-WEATHER = REPO.parent / "shared" / "data" / "weather"
-UCCLE = {"epw": WEATHER / "BEL_VLG_Uccle.064470_TMYx.2007-2021.epw",
-         "mos": WEATHER / "BEL_VLG_Uccle.064470_TMYx.2007-2021.mos"}
+UCCLE = {"epw": pyctrl_weather.bundled("uccle"), "mos": pyctrl_weather.bundled("uccle-mos")}  # shipped
 
 
 def _synthetic_year(tmp_path, fmt, seed=0):
@@ -373,8 +372,7 @@ def test_n12_the_real_files_and_the_synthetic_years_pass(tmp_path):
     from pyctrl.neighborhood import _weather
 
     for path in UCCLE.values():
-        if path.is_file():
-            weather.read(path, check_timing=False)
+        weather.read(path, check_timing=False)
     for seed in range(3):
         for fmt in ("epw", "mos"):
             weather.read(_synthetic_year(tmp_path, fmt, seed)[0], check_timing=False)

@@ -20,7 +20,7 @@ relative tolerance of 1e-8.  Sample by sample:
 Also, without simulating again: the twins have the C models' states (same names,
 up to Hydronic's water states, see ``HYDRONIC_STATE_NAMES``) and the C parameters
 with the same defaults and units.  The compiled Building is run again with only the
-weather changed: the analytic default, and the Uccle TMY3 file of ../shared when present.
+weather changed: the analytic default, and the Uccle TMYx file shipped with pyctrl.
 
 omc is found by pyctrl._omc (PYCTRL_OMC, PATH, OPENMODELICAHOME); without it the
 tests skip, unless PYCTRL_REQUIRE_OPENMODELICA=1 (CI), then they fail.  The compile
@@ -37,14 +37,14 @@ import numpy as np
 import pytest
 
 from pyctrl import _omc
+from pyctrl.weather import bundled as bundled_weather
 
 # Compiled in OpenModelica: part of tools/test.sh's OpenModelica stage.
 pytestmark = pytest.mark.openmodelica
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "modelica" / "PyCtrl"
-UCCLE = Path(os.environ.get("PYCTRL_SHARED", ROOT.parent / "shared")) / "data" / "weather" / \
-    "BEL_VLG_Uccle.064470_TMYx.2007-2021.mos"
+UCCLE = bundled_weather("uccle-mos")  # shipped with pyctrl
 
 STOP = 2 * 86400.0
 PERIOD = 900.0
@@ -248,14 +248,12 @@ def test_same_parameters_defaults_and_units(twin):
 @pytest.mark.parametrize("source", ["analytic", "uccle"])
 def test_building_with_other_weather(twin, source, tmp_path):
     """The compiled Building rerun with only the weather changed: the analytic default
-    (weatherFile = "", the C model's weather = "") and the Uccle TMY3 file when present."""
+    (weatherFile = "", the C model's weather = "") and the shipped Uccle TMYx file."""
     if twin["cls"] != "Building":
         pytest.skip("run for Building only, to keep the test short")
     if source == "analytic":
         weather = ""
     else:
-        if not UCCLE.is_file():
-            pytest.skip(f"no Uccle weather file at {UCCLE} (../shared is not there); the synthetic file was compared")
         weather = str(UCCLE)
     exe = twin["work"] / twin["cls"]
     out = tmp_path / f"{source}_omc.mat"

@@ -22,11 +22,8 @@ from pyctrl.neighborhood.scenario import column_names, read_scenario, write_scen
 from conftest import pyctrl_child_env  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
-WEATHER = REPO.parent / "shared" / "data" / "weather"
-EPW = WEATHER / "BEL_VLG_Uccle.064470_TMYx.2007-2021.epw"
-MOS = WEATHER / "BEL_VLG_Uccle.064470_TMYx.2007-2021.mos"
-needs_weather = pytest.mark.skipif(not EPW.is_file() or not MOS.is_file(),
-                                   reason=f"real Uccle weather not found at {WEATHER} (only in the project's shared data)")
+EPW = weather.bundled("uccle")  # the real Uccle year, shipped with pyctrl
+MOS = weather.bundled("uccle-mos")
 
 
 def test_periods_map_by_day_of_year():
@@ -134,7 +131,6 @@ def test_synthetic_yield_in_the_computed_range():
     assert 860 <= y <= 1050
 
 
-@needs_weather
 def test_real_weather_epw_and_mos_agree_and_feed_the_profiles(tmp_path):
     epw, mos = hourly(weather.read_epw(EPW), str(EPW)), hourly(weather.read_mos(MOS), str(MOS))
     assert abs(epw.latitude - 50.8) < 0.01

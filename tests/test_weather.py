@@ -3,7 +3,7 @@
 (csrc/models/weather.c) against them through the building model's outputs, the synthetic
 default (seeded), the .mos writer read back by C, and the errors of both readers.
 
-The real files live in <repo>/../shared/data/weather/; tests that need them skip if absent.
+The real files are the Uccle TMYx year shipped in python/pyctrl/data/weather/.
 """
 from pathlib import Path
 
@@ -14,12 +14,8 @@ import pyctrl
 from pyctrl import weather
 from pyctrl.errors import SettingsError, SimulationError
 
-WEATHER_DIR = Path(__file__).resolve().parents[2] / "shared" / "data" / "weather"
-STEM = "BEL_VLG_Uccle.064470_TMYx.2007-2021"
-EPW = WEATHER_DIR / f"{STEM}.epw"
-MOS = WEATHER_DIR / f"{STEM}.mos"
-needs_files = pytest.mark.skipif(not (EPW.exists() and MOS.exists()),
-                                 reason=f"real weather files not found in {WEATHER_DIR} (a clone without ../shared)")
+EPW = weather.bundled("uccle")  # the real Uccle year, shipped with pyctrl (python/pyctrl/data/weather)
+MOS = weather.bundled("uccle-mos")
 
 
 def _through_c(path, start_day=100, days=3, period=900.0):
@@ -30,7 +26,6 @@ def _through_c(path, start_day=100, days=3, period=900.0):
     return r.time, {k: r[c] for k, c in (("T_dry", "T_out"), ("ghi", "GHI"), ("dni", "DNI"), ("dhi", "DHI"))}
 
 
-@needs_files
 def test_uccle_files_have_sane_yearly_values():
     for w in (weather.read_epw(EPW), weather.read_mos(MOS)):
         assert len(w.time) == 8760 and w.step == 3600.0
@@ -43,7 +38,6 @@ def test_uccle_files_have_sane_yearly_values():
         assert np.all(w.ghi[w.dhi > 0] + 1 >= w.dhi[w.dhi > 0])
 
 
-@needs_files
 def test_epw_and_mos_give_the_same_weather_at_interior_instants():
     e, m = weather.read_epw(EPW), weather.read_mos(MOS)
     # The .mos drops EPW's hour 8760 and repeats hour 1 at t=0, so compare away from New Year.
@@ -53,7 +47,6 @@ def test_epw_and_mos_give_the_same_weather_at_interior_instants():
         np.testing.assert_allclose(a[k], b[k], atol=1e-9, err_msg=k)
 
 
-@needs_files
 @pytest.mark.parametrize("path", [EPW, MOS], ids=["epw", "mos"])
 def test_c_and_python_readers_agree(path):
     t, c = _through_c(path)
@@ -63,7 +56,6 @@ def test_c_and_python_readers_agree(path):
     assert c["ghi"].max() > 100  # a spring day with sun: the comparison is not all zeros
 
 
-@needs_files
 def test_year_wraps_in_c_and_python():
     # From December 31 into January 1: both interpolate from the last row to the first.
     start = 364 * 86400.0 + 20 * 3600.0
@@ -136,7 +128,7 @@ def test_default_weather_without_file_runs_and_is_winter_in_january():
 
 
 def test_readers_name_file_line_and_field(tmp_path):
-    text = MOS.read_text() if MOS.exists() else None
+    text = MOS.read_text()
     bad = tmp_path / "bad.mos"
     lines = ["#1", "double tab1(3,30)", "#LOCATION,X,,,s,0,50.0,4.0,1.0,0",
              "\t".join(["0"] + ["1"] * 29), "\t".join(["3600", "1", "1", "1", "1", "1", "1", "1", "abc"] + ["1"] * 21),
@@ -282,7 +274,6 @@ def test_the_timing_check_passes_an_on_time_year_and_catches_a_slipped_one(tmp_p
     assert hw.notes["radiation_shift_s"] == 1800.0 and abs(hw.notes["radiation_centroid_s"]) < 300
 
 
-@needs_files
 @pytest.mark.parametrize("path", [EPW, MOS], ids=["epw", "mos"])
 def test_uccle_radiation_is_half_an_hour_early_and_on_time_at_its_stamps(path):
     # Read as EPW/TMY3 define it (means over the hour ending at the stamp), the TMYx year's

@@ -162,8 +162,8 @@ def test_a_sub_hourly_mos_may_exceed_the_hourly_irradiance_limit(tmp_path):
 
 
 def _real_files():
-    found = sorted(WEATHER_DIR.glob("*.epw")) + sorted(WEATHER_DIR.glob("*.mos"))
-    for folder in (ROOT / "tests", ROOT / "python"):
+    found = sorted(WEATHER_DIR.glob("*.epw")) + sorted(WEATHER_DIR.glob("*.mos"))  # besides the clone, if there
+    for folder in (ROOT / "tests", ROOT / "python"):  # python/pyctrl/data/weather: the shipped Uccle year
         for p in sorted(folder.rglob("*.epw")) + sorted(folder.rglob("*.mos")):
             if p.read_bytes()[:2] in (b"#1", b"LO"):  # weather tables, not OpenModelica scripts
                 found.append(p)
@@ -179,8 +179,7 @@ def test_the_real_files_and_the_synthetic_years_pass(tmp_path):
     for seed in range(3):
         for fmt in ("epw", "mos"):
             _accepted_alike(tmp_path, _year(tmp_path, fmt, seed))
-    if not real:
-        pytest.skip(f"no real weather files in {WEATHER_DIR} (a clone without ../shared); synthetic years pass")
+    assert any(p.parent == ROOT / "python" / "pyctrl" / "data" / "weather" for p in real)  # every clone has them
 
 
 # ------------------------------------------------------------------ one source of truth

@@ -48,8 +48,35 @@ import numpy as np
 
 from .errors import SettingsError
 
-__all__ = ["Weather", "RadiationTiming", "RadiationTimingWarning", "radiation_timing", "read", "read_epw",
-           "read_mos", "solar_noon", "synthetic", "write_mos"]
+__all__ = ["Weather", "RadiationTiming", "RadiationTimingWarning", "BUNDLED", "bundled", "radiation_timing", "read",
+           "read_epw", "read_mos", "resolve", "solar_noon", "synthetic", "write_mos"]
+
+#: Real weather shipped with pyctrl (python/pyctrl/data/weather/README.md says where it comes
+#: from and under which licence): a name -> the file.  "uccle" is the TMYx 2007-2021 year of
+#: Uccle (Brussels), the site of the paper's case study, as EPW; "uccle-mos" the same year as a
+#: Modelica .mos table (what pyctrl-sim's ``--param weather=`` and the Modelica models read).
+_DATA = Path(__file__).resolve().parent / "data" / "weather"
+BUNDLED = {
+    "uccle": _DATA / "BEL_VLG_Uccle.064470_TMYx.2007-2021.epw",
+    "uccle-mos": _DATA / "BEL_VLG_Uccle.064470_TMYx.2007-2021.mos",
+}
+
+
+def bundled(name):
+    """The path of the shipped weather file ``name`` (a key of :data:`BUNDLED`)."""
+    try:
+        return BUNDLED[name]
+    except KeyError:
+        raise SettingsError(f"no shipped weather named {name!r}; known: {', '.join(BUNDLED)}") from None
+
+
+def resolve(weather):
+    """What a ``--weather`` argument names: None and "synthetic" as they are, a name of
+    :data:`BUNDLED` as its file (a string), anything else as given (a path)."""
+    if weather is None:
+        return None
+    text = os.fspath(weather)
+    return str(BUNDLED[text]) if text in BUNDLED else text
 
 SECONDS_PER_DAY = 86400.0
 SECONDS_PER_YEAR = 365 * SECONDS_PER_DAY

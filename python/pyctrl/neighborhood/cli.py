@@ -72,6 +72,13 @@ def _fail(action, message, code):
     return code
 
 
+def _weather_arg(text):
+    """--weather: a shipped weather's name ('uccle') becomes its file."""
+    from ..weather import resolve
+
+    return resolve(text)
+
+
 def _check_weather(weather):
     from .run import weather_id
 
@@ -89,8 +96,9 @@ def _check_weather(weather):
 def _scenario_configure(p):
     p.add_argument("--period", required=True, metavar="PERIOD", help=_period_help())
     p.add_argument("--seed", type=_seed, default=0, help="seed of the occupants, 0 or more (default 0)")
-    p.add_argument("--weather", metavar="FILE", default=None,
-                   help="EPW or Modelica .mos weather file (default: the synthetic year)")
+    p.add_argument("--weather", metavar="FILE", default=None, type=_weather_arg,
+                   help="EPW or Modelica .mos weather file, or 'uccle' for the shipped Uccle TMYx year "
+                        "(default: the synthetic year)")
     p.add_argument("--output", "-o", required=True, metavar="DIR",
                    help="folder to write scenario.json and profiles.csv into")
     p.add_argument("--pv-factor", type=float, default=1.0, metavar="F",
@@ -131,7 +139,8 @@ def _run_configure(p):
                    help="controller settings as a JSON object")
     p.add_argument("--period", required=True, metavar="PERIOD", help=_period_help())
     p.add_argument("--seed", type=_seed, default=0, help="scenario seed, 0 or more (default 0)")
-    p.add_argument("--weather", metavar="FILE", default=None, help="EPW or .mos file (default synthetic)")
+    p.add_argument("--weather", metavar="FILE", default=None, type=_weather_arg,
+                   help="EPW or .mos file, or 'uccle' for the shipped Uccle TMYx year (default synthetic)")
     p.add_argument("--scenario", metavar="DIR", default=None,
                    help="scenario folder to use (it must be of this period, seed and weather) or a folder "
                         "to make it in (default OUTPUT/scenario)")
@@ -241,7 +250,8 @@ def _sweep_configure(p):
                             "ranges: 0-9, 0,3,5-7; every strategy runs on every seed, runs go into "
                             "OUTPUT/seed<N>/, and stats.md gives each strategy's mean with its 95 %% "
                             "interval over seeds and the paper's claims tested on paired differences")
-    p.add_argument("--weather", metavar="FILE", default=None, help="EPW or .mos file (default synthetic)")
+    p.add_argument("--weather", metavar="FILE", default=None, type=_weather_arg,
+                   help="EPW or .mos file, or 'uccle' for the shipped Uccle TMYx year (default synthetic)")
     p.add_argument("--dask", metavar="ADDRESS", default=None,
                    help="run on this Dask distributed scheduler (e.g. tcp://127.0.0.1:8786) "
                         "instead of local worker processes")

@@ -440,7 +440,9 @@ def run_case(target, settings, period, directory, seed=0, scenario_dir=None, wea
         The scenario's PV sizing factor (1.0: PV covers the yearly use, the paper's rule).
     """
     from ..simulate import simulate
+    from ..weather import resolve as _resolve_weather
 
+    weather = _resolve_weather(weather)  # 'uccle' is the shipped file
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     warmup_days = check_warmup(warmup_days, period)

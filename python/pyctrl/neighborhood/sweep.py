@@ -1048,6 +1048,9 @@ def execute(cases, periods, out, seed=0, dask=None, workers=None, progress=True,
     for period in periods:
         _stop_time(period, window_hours)
     out = check_output_dir(out).resolve()
+    from ..weather import resolve as _resolve_weather
+
+    weather = _resolve_weather(weather)
     weather = None if weather in (None, "synthetic") else str(Path(weather).resolve())
     # The scheduler first: an address that does not answer must fail before minutes of scenarios.
     client = _dask_client(dask) if dask is not None else None
