@@ -200,18 +200,32 @@ def _swallowing_preparation(*args, **kwargs):
     raise AssertionError("not stopped")
 
 
+def _signal_once_armed(signum, delay, sent):
+    """From another thread: ``delay`` s after the sweep's handler is installed (never to this
+    process's default handler, which would end the test run), send ``signum``; record when."""
+    def send():
+        before = signal.getsignal(signum)
+        deadline = time.monotonic() + PATIENCE_S
+        while signal.getsignal(signum) is before and time.monotonic() < deadline:
+            time.sleep(0.005)
+        time.sleep(delay)
+        if signal.getsignal(signum) is not before:
+            sent.append(time.monotonic())
+            os.kill(os.getpid(), signum)
+
+    t = threading.Thread(target=send, daemon=True)
+    t.start()
+    return t
+
+
 def test_n0_one_sigterm_while_preparing_stops_the_sweep_even_where_exceptions_are_swallowed(
         tmp_path, monkeypatch):
     monkeypatch.setattr(sweep, "_prepare_seed", _swallowing_preparation)
-    timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGTERM))
-    t0 = time.monotonic()
-    timer.start()
-    try:
-        with pytest.raises(sweep.SweepInterrupted) as e:
-            sweep.execute([REF], [DAY], tmp_path, seed=SEED, progress=False)
-    finally:
-        timer.cancel()
-    latency = time.monotonic() - t0 - 1.0
+    sent = []
+    _signal_once_armed(signal.SIGTERM, 1.0, sent)
+    with pytest.raises(sweep.SweepInterrupted) as e:
+        sweep.execute([REF], [DAY], tmp_path, seed=SEED, progress=False)
+    latency = time.monotonic() - sent[0]
     assert e.value.signum == signal.SIGTERM
     assert [r["status"] for r in e.value.rows] == ["interrupted"]
     assert latency < 1.0, f"stopped {latency:.2f} s after the signal"
@@ -258,13 +272,23 @@ def test_n0_the_helpers_of_a_stopped_preparation_are_gone(tmp_path, monkeypatch)
     pids.mkdir()
     monkeypatch.setenv("PIDS_DIR", str(pids))
     monkeypatch.setattr(sweep, "_prepare_seed", _long_preparation)
-    timer = threading.Timer(1.5, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
-    try:
-        with pytest.raises(sweep.SweepInterrupted):
-            sweep.execute([REF], [DAY, "2011-03-19:2011-03-20"], tmp_path / "out", seeds=[5, 6], progress=False)
-    finally:
-        timer.cancel()
+
+    def two_started():
+        while len(list(pids.iterdir())) < 2:
+            time.sleep(0.01)
+
+    waiter = threading.Thread(target=two_started, daemon=True)
+    waiter.start()
+    before = signal.getsignal(signal.SIGINT)
+
+    def stop_when_both_run():  # both helpers are in their preparation, the sweep's handler is armed
+        waiter.join(PATIENCE_S)
+        if signal.getsignal(signal.SIGINT) is not before:
+            os.kill(os.getpid(), signal.SIGINT)
+
+    threading.Thread(target=stop_when_both_run, daemon=True).start()
+    with pytest.raises(sweep.SweepInterrupted):
+        sweep.execute([REF], [DAY, "2011-03-19:2011-03-20"], tmp_path / "out", seeds=[5, 6], progress=False)
     started = [int(p.name) for p in pids.iterdir()]
     assert len(started) == 2  # one helper per seed, both running when the stop came
     deadline = time.monotonic() + 5.0
