@@ -8,7 +8,13 @@ residuals:
 ``"simulation"`` (default)  theta_sim[i] - theta[i], theta_sim run from theta[0]
                             with the measured theta_out and u: the error the MPC
                             makes over a horizon, nonlinear in a;
-``"one_step"``              theta[i+1] - model(theta[i]): linear, a good start.
+``"one_step"``              theta[i+1] - model(theta[i]): linear, a good start;
+``"horizon"``               theta_sim[s+h] - theta[s+h] for h = 1..``horizon``
+                            from every ``stride``-th start s, each run from the
+                            measured theta[s] (multiple shooting): the error
+                            of the MPC's plans over its horizon (24 h), without
+                            the single long simulation's accumulation of the
+                            unmodelled draws over days.
 
 The one-step fit starts the simulation fit.  :class:`Fit` reports the fit's
 quality: RMSE, R^2 of what was fitted (the one-step increments theta[i+1] -
@@ -44,6 +50,8 @@ class Fit:
     #: whatever ``kind``: the in-sample counterpart of the MPC's per-plan bias.
     resid_mean: float = float("nan")
     resid_std: float = float("nan")
+    #: R^2 of the one-step increments whatever ``kind`` (comparable between kinds).
+    r2_one_step: float = float("nan")
 
     @property
     def a(self):
@@ -62,14 +70,44 @@ class Fit:
         return {"a": self.a, "c": self.c, "e": self.e, "r2": self.r2, "rmse": self.rmse,
                 "resid_mean": self.resid_mean, "resid_std": self.resid_std,
                 "stderr_a": self.stderr_a, "stderr_c": self.stderr_c, "stderr_e": self.stderr_e,
-                "n": self.n, "kind": self.kind, "status": self.status}
+                "n": self.n, "kind": self.kind, "status": self.status, "r2_one_step": self.r2_one_step}
 
 
 def _model(p):
     return AggregatedModel(p[0], p[1], p[2] if len(p) > 2 else 0.0)
 
 
-def identify(theta, theta_out, u, kind="simulation", x0=None, d=None):
+def open_loop(model, theta, theta_out, u, h, d=None, starts=None):
+    """(predicted, measured) theta h steps after every start s (default all s with s + h <= N),
+    each prediction run open loop from the measured theta[s] with the measured theta_out and u.
+
+    The starts are advanced together (one vector), so this costs h vector steps."""
+    theta = np.asarray(theta, float)
+    theta_out = np.asarray(theta_out, float)
+    u = np.asarray(u, float)
+    d = np.zeros(len(u)) if d is None else np.asarray(d, float)
+    s = np.arange(0, len(u) - h + 1) if starts is None else np.asarray(starts, int)
+    x = theta[s].copy()
+    for j in range(h):
+        i = s + j
+        x = x + model.a * (x - theta_out[i]) + model.c * u[i] + model.e * d[i]
+    return x, theta[s + h]
+
+
+def _horizon_residual(p, theta, theta_out, u, d, horizon, stride):
+    """theta_sim[s+h] - theta[s+h], h = 1..horizon, every stride-th start (kind "horizon")."""
+    s = np.arange(0, len(u) - horizon + 1, stride)
+    x = theta[s].copy()
+    out = np.empty((horizon, len(s)))
+    e = p[2] if len(p) > 2 else 0.0
+    for j in range(horizon):
+        i = s + j
+        x = x + p[0] * (x - theta_out[i]) + p[1] * u[i] + (e * d[i] if d is not None else 0.0)
+        out[j] = x - theta[i + 1]
+    return out.ravel()
+
+
+def identify(theta, theta_out, u, kind="simulation", x0=None, d=None, horizon=96, stride=4):
     """Fit a and c of equation (2) (and e, with draws ``d``) to a sampled trajectory.
 
     Parameters
@@ -80,8 +118,10 @@ def identify(theta, theta_out, u, kind="simulation", x0=None, d=None):
         Outdoor temperature over each step, degC.
     u : array of N floats
         Total heat-pump power over each step, W.
-    kind : {"simulation", "one_step"}
+    kind : {"simulation", "one_step", "horizon"}
         The residual to minimise (module docstring).
+    horizon, stride : int
+        Steps of each open-loop prediction and between their starts (kind "horizon").
     x0 : (a, c) or (a, c, e), optional
         Start of the simulation fit; default: the one-step fit.
     d : array of N floats, optional
@@ -104,8 +144,12 @@ def identify(theta, theta_out, u, kind="simulation", x0=None, d=None):
             raise ValueError(f"identify: d needs {n} values for {n} inputs, got {len(d)}")
     if n < 3:
         raise ValueError(f"identify: needs at least 3 steps, got {n}")
-    if kind not in ("simulation", "one_step"):
-        raise ValueError(f"identify: kind must be 'simulation' or 'one_step', got {kind!r}")
+    if kind not in ("simulation", "one_step", "horizon"):
+        raise ValueError(f"identify: kind must be 'simulation', 'one_step' or 'horizon', got {kind!r}")
+    if kind == "horizon":
+        horizon = min(int(horizon), n)
+        if horizon < 1 or int(stride) < 1:
+            raise ValueError(f"identify: horizon and stride must be >= 1, got {horizon} and {stride}")
     if not (np.all(np.isfinite(theta)) and np.all(np.isfinite(theta_out)) and np.all(np.isfinite(u))
             and (d is None or np.all(np.isfinite(d)))):
         raise ValueError("identify: the data hold NaN or infinite values")
@@ -131,6 +175,10 @@ def identify(theta, theta_out, u, kind="simulation", x0=None, d=None):
         start = fit.x if x0 is None else np.asarray(x0, float) / scale
         fit = least_squares(lambda q: _model(q * scale).simulate(theta[0], theta_out, u, d)[1:] - theta[1:],
                             start, method="lm")
+    elif kind == "horizon":
+        start = fit.x if x0 is None else np.asarray(x0, float) / scale
+        fit = least_squares(lambda q: _horizon_residual(q * scale, theta, theta_out, u, d, horizon, int(stride)),
+                            start, method="lm")
     if fit.status <= 0:
         raise PyctrlError(f"identify: Levenberg-Marquardt did not converge ({fit.message})")
     p = fit.x * scale
@@ -143,13 +191,21 @@ def identify(theta, theta_out, u, kind="simulation", x0=None, d=None):
         se = np.sqrt(np.abs(np.diag(cov))) * scale
     except np.linalg.LinAlgError:  # e.g. u constant zero: c is not identifiable
         se = np.full(len(p), np.inf)
-    target = dtheta if kind == "one_step" else theta[1:]
+    if kind == "one_step":
+        target = dtheta
+    elif kind == "simulation":
+        target = theta[1:]
+    else:  # the measured theta at every predicted point
+        s0 = np.arange(0, n - horizon + 1, int(stride))
+        target = np.concatenate([theta[s0 + j + 1] for j in range(horizon)])
     sst = float(np.sum((target - target.mean()) ** 2))
     r2 = 1.0 - sse / sst if sst > 0 else float("nan")
     one = X @ (p / scale) - dtheta
+    sst1 = float(np.sum((dtheta - dtheta.mean()) ** 2))
+    r2_one = 1.0 - float(one @ one) / sst1 if sst1 > 0 else float("nan")
     return Fit(model, float(np.sqrt(sse / len(r))), r2, float(se[0]), float(se[1]), len(r), kind,
                int(fit.status), str(fit.message), float(se[2]) if len(se) > 2 else float("nan"),
-               float(-one.mean()), float(one.std()))
+               float(-one.mean()), float(one.std()), r2_one)
 
 
 def identify_from_measurements(times, rows, period=900.0, kind="simulation"):
