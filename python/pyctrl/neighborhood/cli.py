@@ -1,6 +1,12 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""``pyctrl neighborhood scenario|run|plot-day|sweep``: the neighbourhood case study from the
+"""``pyctrl neighborhood scenario|run|plot-day|sweep|windows``: the neighbourhood case study from the
 command line.
+
+Periods ``peak-spring`` and ``peak-summer`` are chosen from the weather
+(:mod:`pyctrl.neighborhood.windows`): each command resolves them before any work, prints the
+dates with the criterion's value on stderr, and passes the labelled period
+``NAME@START:END`` on, which runs are keyed by (its start and stop) and folders and summaries
+are named by (both the name and the dates).
 
 Kept light at import (the parser is built for every ``pyctrl`` call): numpy, pvlib and the
 simulation are imported inside the run functions.
@@ -23,8 +29,31 @@ EXIT_BAD_INPUT = 2
 
 
 def _period_help():
-    return ("winter (2011-03-18..20), summer (2011-07-22..24) or START:END as YYYY-MM-DD (END exclusive, after "
-            "START and within its year, or 1 January of the next)")
+    return ("winter (2011-03-18..20), summer (2011-07-22..24), peak-spring or peak-summer (the sunniest 3 days of "
+            "1 Feb-31 May or 1 Jun-31 Aug on the weather: `pyctrl neighborhood windows`) or START:END as "
+            "YYYY-MM-DD (END exclusive, after START and within its year, or 1 January of the next)")
+
+
+def _check_periods(texts):
+    """Refuse a malformed period before the weather is read; a window name (or a labelled
+    window) waits for the weather (:func:`_resolve_windows`)."""
+    from .periods import WINDOW_NAMES, parse_period, split_label
+
+    for text in texts:
+        if text.strip() not in WINDOW_NAMES and split_label(text)[0] is None:
+            parse_period(text)
+
+
+def _resolve_windows(action, texts, weather):
+    """The periods with every window name resolved on ``weather`` (after
+    :func:`_check_weather`), one line on stderr per window: its dates and the criterion."""
+    from .windows import resolve_periods
+
+    periods, used = resolve_periods(texts, weather)
+    for w in used:
+        print(f"pyctrl neighborhood {action}: {w.describe()}, the most of any {w.days} days of its season; "
+              f"period {w.period}", file=sys.stderr)
+    return periods
 
 
 def _seed(text):
@@ -113,8 +142,10 @@ def _scenario_run(args):
     from .sweep import check_output_dir
 
     try:
-        parse_period(args.period)
+        _check_periods([args.period])
         _check_weather(args.weather)
+        args.period = _resolve_windows("scenario", [args.period], args.weather)[0]
+        parse_period(args.period)
         check_output_dir(args.output)
         check_pv_factor(args.pv_factor)
     except PyctrlError as e:
@@ -180,8 +211,10 @@ def _run_run(args):
     from .sweep import Case, check_case, check_output_dir
 
     try:
-        parse_period(args.period)
+        _check_periods([args.period])
         _check_weather(args.weather)
+        args.period = _resolve_windows("run", [args.period], args.weather)[0]
+        parse_period(args.period)
         check_case(Case(args.strategy, args.strategy, None, controller_target(args.strategy, not args.python),
                         dict(args.settings or {})))
         out = check_output_dir(args.output)
@@ -232,7 +265,7 @@ def _sweep_configure(p):
     from .sweep import DEFAULT_RUN_TIMEOUT_S
 
     p.add_argument("--periods", default="winter,summer", metavar="LIST",
-                   help="comma-separated periods (default winter,summer)")
+                   help="comma-separated periods, each " + _period_help() + " (default winter,summer)")
     p.add_argument("--strategies", default=None, metavar="LIST",
                    help="comma-separated families (reference, clock_dhw, vgrid_var, mpc12, mpc24) and user "
                         "controllers as package.module:Class (default: all the paper's strategies)")
@@ -315,9 +348,13 @@ def _sweep(args, sweep, parse_period, t0):
         periods = [p.strip() for p in args.periods.split(",") if p.strip()]
         if not periods:
             raise sweep.SettingsError(f"--periods {args.periods!r} names no period")
+        _check_periods(periods)
+        _check_weather(args.weather)
+        # Window names become their dates on this weather here, before any work: what the
+        # sweep runs, keys and summarises is the labelled period NAME@START:END.
+        periods = _resolve_windows("sweep", periods, args.weather)
         for p in periods:
             parse_period(p)
-        _check_weather(args.weather)
         for c in cases:
             sweep.check_case(c)
         sweep.check_plant(args.plant, cases)
@@ -421,6 +458,24 @@ def _plot_run(args):
     return 0
 
 
+def _windows_configure(p):
+    p.add_argument("--weather", metavar="FILE", default=None, type=_weather_arg,
+                   help="EPW or .mos file, or 'uccle' for the shipped Uccle TMYx year (default synthetic)")
+
+
+def _windows_run(args):
+    from ..errors import PyctrlError
+    from .windows import report
+
+    try:
+        _check_weather(args.weather)
+        lines = report(args.weather)
+    except PyctrlError as e:
+        return _fail("windows", e, EXIT_BAD_INPUT)
+    print("\n".join(lines))
+    return 0
+
+
 _SUB = {
     "scenario": ("write the profiles of a period (weather, PV, occupants) into a scenario folder",
                  _scenario_configure, _scenario_run),
@@ -429,6 +484,8 @@ _SUB = {
     "plot-day": ("draw a day of voltages, PV and tank temperatures of a run", _plot_configure, _plot_run),
     "sweep": ("run every strategy in both periods and place them in the loss-benefit space",
               _sweep_configure, _sweep_run),
+    "windows": ("print the windows peak-spring and peak-summer chosen from the weather: the rule, the dates, "
+                "the criterion and the best candidates", _windows_configure, _windows_run),
 }
 
 

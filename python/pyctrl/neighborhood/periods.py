@@ -5,6 +5,15 @@ Simulation time is seconds since 00:00 on 1 January of a typical (non-leap, 365-
 A typical weather year has no calendar year of its own, so a date is placed by its day of
 year in 2011, the year of the paper's study periods (also a non-leap year, so every date
 maps to the same day number a typical year file uses).
+
+Besides the paper's dates, two windows are chosen from the weather by a stated rule
+(:mod:`pyctrl.neighborhood.windows`): ``peak-spring`` and ``peak-summer``.  Their dates depend
+on the weather, so :func:`parse_period` cannot place the bare name; the commands resolve it
+first (:func:`pyctrl.neighborhood.windows.resolve_period`) into the labelled form
+``NAME@START:END`` (e.g. ``peak-spring@2011-05-05:2011-05-08``), which every part of the case
+study then reads as START:END.  The label is carried so that folders, summaries and plots
+show which window a period is; the run's identity holds its start and stop, so two weathers
+whose windows fall on other days never share a result.
 """
 import datetime as _dt
 from dataclasses import dataclass
@@ -22,6 +31,11 @@ PERIODS = {
     "summer": ("2011-07-22", "2011-07-25"),
 }
 
+#: Windows whose dates are chosen from the weather (:mod:`pyctrl.neighborhood.windows`).
+WINDOW_NAMES = ("peak-spring", "peak-summer")
+#: Between a window's name and its dates in the labelled form NAME@START:END.
+LABEL_SEP = "@"
+
 
 @dataclass(frozen=True)
 class Period:
@@ -38,7 +52,8 @@ class Period:
 
 #: What --period accepts, for the error messages.
 FORMS = ("'winter', 'summer' or START:END, two dates written YYYY-MM-DD, END exclusive and after START, at most "
-         "one year later, within one year or ending on 1 January of the next (e.g. 2011-03-18:2011-03-21)")
+         "one year later, within one year or ending on 1 January of the next (e.g. 2011-03-18:2011-03-21), "
+         "or a window chosen from the weather: 'peak-spring' or 'peak-summer'")
 
 
 def _is_leap_day(text):
@@ -89,7 +104,8 @@ def _one_year_after(date):
 
 
 def parse_period(text):
-    """"winter", "summer" or "START:END" (ISO dates, END exclusive) -> :class:`Period`.
+    """"winter", "summer", "START:END" (ISO dates, END exclusive) or a resolved window
+    "NAME@START:END" (NAME "peak-spring" or "peak-summer", see the module docstring) -> :class:`Period`.
 
     The dates are read as typed, years included: END must come after START and be at most one
     year after it.  The period is then placed by day of year in the typical year, so it must lie
@@ -110,6 +126,22 @@ def parse_period(text):
     if text in PERIODS:
         start, end = PERIODS[text]
         return Period(text, float(seconds_of(start)), float(seconds_of(end)))
+    if text in WINDOW_NAMES:
+        # Its dates depend on the weather, which this function does not know.
+        raise SettingsError(f"period {text!r} is chosen from the weather: resolve it first with "
+                            f"pyctrl.neighborhood.windows.resolve_period(text, weather) (the `pyctrl neighborhood` "
+                            f"commands do), which gives {text}{LABEL_SEP}START:END")
+    if LABEL_SEP in text:
+        name, _, dates = text.partition(LABEL_SEP)
+        if name not in WINDOW_NAMES:
+            raise SettingsError(f"period {text!r}: {name!r} before {LABEL_SEP!r} is no window name "
+                                f"({', '.join(WINDOW_NAMES)}); a period is {FORMS}")
+        if dates.strip() in PERIODS or LABEL_SEP in dates or ":" not in dates:
+            raise SettingsError(f"period {text!r}: after {name}{LABEL_SEP} come its dates as START:END")
+        # The label names the window, the dates place it: the Period is that of the dates,
+        # its name the whole text (folders and summaries then show both).
+        dated = parse_period(dates)
+        return Period(text, dated.start, dated.stop)
     first, sep, last = text.partition(":")
     if not sep:
         raise SettingsError(f"period {text!r} is not one of the accepted forms: {FORMS}")
@@ -132,3 +164,9 @@ def parse_period(text):
         raise SettingsError(f"period {text!r} runs past 31 December into {end_date.year}: the typical year ends "
                             f"there, so end it at {start_date.year + 1}-01-01 or give two periods")
     return Period(text, float(start), float(stop))
+
+
+def split_label(text):
+    """(window name, "START:END") of a labelled period "NAME@START:END", else (None, text)."""
+    name, sep, dates = str(text).strip().partition(LABEL_SEP)
+    return (name, dates) if sep and name in WINDOW_NAMES else (None, str(text).strip())
