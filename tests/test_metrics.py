@@ -172,6 +172,8 @@ def test_corrected_use_pays_borrowed_heat_back_at_the_runs_cop():
     assert corrected_consumption(run, ref) == pytest.approx(102.0)
     assert corrected_consumption(ref, ref) == pytest.approx(100.0)
     rows = add_coordinates([ref, run, dict(run, cop_mean=None)])
-    assert rows[0]["x"] == pytest.approx(0.0) and rows[0]["x_basis"] == "corrected"
+    # without cop_dhw and cop_floor x is corrected at the single mean COP (issue 19: x_basis
+    # names which correction, "corrected per mode" where the run has both)
+    assert rows[0]["x"] == pytest.approx(0.0) and rows[0]["x_basis"] == "corrected at the mean COP"
     assert rows[1]["x"] == pytest.approx(0.02) and rows[1]["x_uncorrected"] == pytest.approx(-0.01)
     assert rows[2]["x_basis"] == "uncorrected" and rows[2]["x"] == pytest.approx(-0.01)

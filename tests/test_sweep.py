@@ -70,9 +70,15 @@ def test_coordinates_against_the_reference(swept):
     for r in rows[1:-1]:
         use_ref = ref["consumption_kwh"]
         assert r["x_uncorrected"] == pytest.approx((r["consumption_kwh"] - use_ref) / use_ref)
-        # x: the use corrected for the stored heat against the reference, at the run's own COP
-        corrected = r["consumption_kwh"] - (r["stored_heat_change_kwh"] - ref["stored_heat_change_kwh"]) / r["cop_mean"]
-        assert r["x_basis"] == "corrected" and r["x"] == pytest.approx((corrected - use_ref) / use_ref)
+        # x: the use corrected for the stored heat against the reference, per mode (issue 19): the
+        # tanks' change at the run's DHW COP, the zones' and slabs' at its floor-heating COP
+        corrected = (r["consumption_kwh"]
+                     - (r["stored_heat_change_tanks_kwh"] - ref["stored_heat_change_tanks_kwh"]) / r["cop_dhw"]
+                     - (r["stored_heat_change_zones_kwh"] - ref["stored_heat_change_zones_kwh"]) / r["cop_floor"])
+        assert r["x_basis"] == "corrected per mode" and r["x"] == pytest.approx((corrected - use_ref) / use_ref)
+        # the earlier single-COP figure stays as x_mean_cop
+        mean_cop = r["consumption_kwh"] - (r["stored_heat_change_kwh"] - ref["stored_heat_change_kwh"]) / r["cop_mean"]
+        assert r["x_mean_cop"] == pytest.approx((mean_cop - use_ref) / use_ref)
         loss = lambda q: q["pv_curtailed_kwh"] + q["ohmic_loss_kwh"]  # noqa: E731
         assert r["y"] == pytest.approx((loss(ref) - loss(r)) / use_ref)
     assert rows[-1]["x"] is None

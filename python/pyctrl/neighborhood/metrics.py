@@ -26,6 +26,15 @@ dhw_cold_draws    number of draws delivered below 45 degC.  A draw is a run of c
                   cold when the delivered temperature (T_tap[k] if the plant reports it, else
                   the tank top T_top[k], which feeds the mixing valve) is below 45 degC at any
                   of its steps.
+dhw_unmet_kwh     the DHW energy the taps asked for and did not get at 45 degC, in kWh: for every
+                  60 s step of the scenario with a tap flow dhw[k] > 0 (l/min, asked at 45 degC
+                  from the mixing valve), rho c_p dhw[k] / 60000 x max(0, 45 degC - T_del) x the
+                  step, summed over steps and dwellings; T_del is the delivered temperature of
+                  dhw_cold_draws (T_tap[k], else the tank top T_top[k], the plant's row at or
+                  before the step, held), rho and c_p the plant's (:data:`RHO_WATER`,
+                  :data:`CP_WATER`).  A draw's count says only that it was cold; this says by
+                  how much and for how long, so two strategies with the same count compare.
+                  None without the scenario's draws or a delivered temperature (a long run).
 zone_deficit_kh   sum_k int max(T_set[k] - T_zone[k], 0) dt / 3600 s, in K*h, with T_set the
                   scenario's set-point; None when the result has no zone temperature.
 max_voltage_v     largest V[k] over all dwellings and rows (min_voltage_v: the smallest).
@@ -33,9 +42,27 @@ inverter_trips    number of disconnections: 1 -> 0 transitions of pv_on[k] betwe
                   summed over dwellings (with rows every 60 s each 300 s trip is seen).
 wall_s            wall-clock time of the simulation (given by the caller).
 
-hp_heat_kwh       heat the heat pumps delivered to the tanks and the floor heating.
+hp_heat_kwh       heat the heat pumps delivered to the tanks and the floor heating
+                  (hp_heat_dhw_kwh + hp_heat_floor_kwh: the plant's tank_heat_kwh and fh_heat_kwh).
 cop_mean          hp_heat_kwh / hp_kwh: the heat the heat pumps delivered per kWh of
                   their electricity over the window (the run's mean COP); None without both.
+hp_dhw_kwh / hp_floor_kwh
+                  the heat-pump electricity per mode: sum_k int P_hp[k] dt over the rows whose
+                  dhw_cmd[k] >= 0.5 (the heat pump charges the tank) / the others (it serves the
+                  floor heating).  The plant holds its operating point and the command over each
+                  60 s sample, so the rows' zero-order hold is its own integral; None without the
+                  per-dwelling P_hp and dhw_cmd columns, or when the two do not add up to hp_kwh
+                  within :data:`MODE_SPLIT_TOLERANCE` (rows coarser than the samples).
+cop_dhw / cop_floor
+                  heat per kWh of electricity in each mode over the window: the plant's
+                  tank_heat_kwh / hp_dhw_kwh and fh_heat_kwh / hp_floor_kwh; None when that mode's
+                  electricity is not known or 0.  The DHW mode condenses at 50-60 degC and the
+                  floor heating at 35 degC, so the two differ by about 1.5 (2.4 against 3.8 in
+                  winter): the mean COP prices heat stored in a tank too cheaply and heat in a
+                  slab too dearly.
+stored_heat_change_tanks_kwh / stored_heat_change_zones_kwh
+                  the parts of stored_heat_change_kwh in the tanks and in the zones with their
+                  slabs (end - start); the stored-heat correction prices each at its mode's COP.
 n_dwellings, simulated_s, window_start_s
 
 **The window.**  ``compute(..., window_start=T)`` covers only the rows from T on (a run's
@@ -87,9 +114,18 @@ ACCOUNT_TOLERANCE = 1e-3
 #: parameter (C_slab of ``pyctrl-sim neighborhood --describe``).
 _C_SLAB_PARAM = "C_slab"
 #: Plant totals that make the scenario unnecessary: with them in a result, every metric that
-#: would be estimated from the scenario's profiles is the plant's own.
-SCENARIO_FREE = ("pv_curtailed_kwh", "pv_produced_kwh", "dhw_cold_draws", "zone_deficit_kh")
+#: would be estimated from the scenario's profiles is the plant's own.  No plant reports
+#: dhw_unmet_kwh (yet), so a run reads its scenario's draws for it (a result that has it as a
+#: running total, as the draws' count is, would make them unnecessary again).
+SCENARIO_FREE = ("pv_curtailed_kwh", "pv_produced_kwh", "dhw_cold_draws", "zone_deficit_kh", "dhw_unmet_kwh")
 T_DELIVERY = 45.0
+#: Water's density (kg/m3) and heat capacity (J/(kg K)): the plant's (NBH_RHO_WATER, NBH_CP_WATER).
+RHO_WATER = 1000.0
+CP_WATER = 4180.0
+#: |hp_dhw_kwh + hp_floor_kwh - hp_kwh| allowed, as a share of hp_kwh (plus 1e-6 kWh): the
+#: rows' hold integrates the plant's held power exactly (1e-11 measured), so a larger gap
+#: means the rows do not carry every sample and the split is not trusted.
+MODE_SPLIT_TOLERANCE = 1e-6
 ZONE_COLUMNS = ("T_zone", "T_air", "T_a")
 
 
@@ -156,6 +192,37 @@ def _cold_draws(flow, t_steps, deliver_t, rows_t):
         np.logical_or.at(hit, run_id[cold[:, k]], True)
         count += int(hit.sum())
     return count
+
+
+def _unmet_dhw_kwh(flow, t_steps, deliver_t, rows_t, t_end):
+    """Energy (kWh) the draws lacked at 45 degC (module docstring, dhw_unmet_kwh): the same
+    draws (scenario steps with flow > 0, l/min) and the same held delivered temperature as
+    :func:`_cold_draws`, each step weighted by its length up to the result's last row."""
+    t_steps = np.asarray(t_steps, float)
+    if len(t_steps) == 0:
+        return 0.0
+    idx = np.clip(np.searchsorted(rows_t, t_steps + 1e-6, side="right") - 1, 0, len(rows_t) - 1)
+    temp = deliver_t[idx]
+    step = float(np.median(np.diff(t_steps))) if len(t_steps) > 1 else 0.0
+    ends = np.minimum(np.append(t_steps[1:], t_steps[-1] + step), t_end)
+    length = np.clip(ends - t_steps, 0.0, None)  # the steps after the window's last row count 0
+    watts = RHO_WATER * CP_WATER * np.asarray(flow, float) / 60000.0 * np.maximum(T_DELIVERY - temp, 0.0)
+    watts = np.where(np.asarray(flow) > 0, watts, 0.0)
+    return float(np.sum(watts * length[:, None]) / 3.6e6)
+
+
+def _mode_split(result, n, dt, hp_kwh):
+    """(hp_dhw_kwh, hp_floor_kwh) from the rows' P_hp[k] and dhw_cmd[k], or (None, None)
+    (module docstring)."""
+    if not (_has_block(result, "P_hp", n) and _has_block(result, "dhw_cmd", n)) or hp_kwh is None:
+        return None, None
+    p = _block(result, "P_hp", n)
+    dhw = _block(result, "dhw_cmd", n) >= 0.5  # the plant's own mode_of(): u >= 0.5 charges the tank
+    e_dhw = float(np.sum(np.where(dhw, p, 0.0) * dt[:, None]) / 3.6e6)
+    e_floor = float(np.sum(np.where(dhw, 0.0, p) * dt[:, None]) / 3.6e6)
+    if abs(e_dhw + e_floor - hp_kwh) > MODE_SPLIT_TOLERANCE * abs(hp_kwh) + 1e-6:
+        return None, None
+    return e_dhw, e_floor
 
 
 def window_rows(t, window_start):
@@ -243,7 +310,8 @@ def energy_account(result, n, c_slab=None):
     return {"stored_heat_start_kwh": start, "stored_heat_end_kwh": end, "stored_heat_change_kwh": du,
             "heat_in_kwh": heat_in, "heat_out_kwh": heat_out,
             "energy_account_residual_kwh": heat_in - heat_out - du,
-            "hp_heat_kwh": change("tank_heat_kwh") + change("fh_heat_kwh")}
+            "hp_heat_kwh": change("tank_heat_kwh") + change("fh_heat_kwh"),
+            "hp_heat_dhw_kwh": change("tank_heat_kwh"), "hp_heat_floor_kwh": change("fh_heat_kwh")}
 
 
 def compute(result, scenario=None, wall_s=None, window_start=None, c_slab=None, n_dwellings=None):
@@ -305,8 +373,11 @@ def compute(result, scenario=None, wall_s=None, window_start=None, c_slab=None, 
     if scenario is not None and (_has_block(result, "T_tap", n) or _has_block(result, "T_top", n)):
         deliver = _block(result, "T_tap" if "T_tap[1]" in result else "T_top", n)
         out["dhw_cold_draws"] = _cold_draws(scenario.block("dhw"), scenario["time"], deliver, t)
+        out["dhw_unmet_kwh"] = _unmet_dhw_kwh(scenario.block("dhw"), scenario["time"], deliver, t,
+                                              float(t[-1]) if len(t) else 0.0)
     else:
         out["dhw_cold_draws"] = None
+        out["dhw_unmet_kwh"] = None
     zone = next((z for z in ZONE_COLUMNS if f"{z}[1]" in result), None)
     if zone is not None and scenario is not None:
         deficit = np.maximum(_scenario_on_rows(scenario, "T_set", t) - _block(result, zone, n), 0.0)
@@ -344,6 +415,9 @@ def compute(result, scenario=None, wall_s=None, window_start=None, c_slab=None, 
                 out[key] = int(round(c[-1] - c[0]))
             else:
                 out[key] = float(c[-1] - c[0])
+    if "dhw_unmet_kwh" in result:  # a plant's own running total (SCENARIO_FREE), preferred
+        c = np.asarray(result["dhw_unmet_kwh"], float)
+        out["dhw_unmet_kwh"] = float(c[-1] - c[0])
     if "pv_curtailed_kwh" in result and "pv_produced_kwh" in result:
         out["pv_available_kwh"] = out["pv_produced_kwh"] + out["pv_curtailed_kwh"]
     out["wall_s"] = None if wall_s is None else float(wall_s)
@@ -353,11 +427,29 @@ def compute(result, scenario=None, wall_s=None, window_start=None, c_slab=None, 
     account = energy_account(result, n, _c_slab() if c_slab is None else c_slab)
     # Present (None) without the plant's account outputs too, so every run has the keys.
     out.update(dict.fromkeys(("stored_heat_start_kwh", "stored_heat_end_kwh", "stored_heat_change_kwh",
-                              "heat_in_kwh", "heat_out_kwh", "energy_account_residual_kwh", "hp_heat_kwh")))
+                              "heat_in_kwh", "heat_out_kwh", "energy_account_residual_kwh", "hp_heat_kwh",
+                              "hp_heat_dhw_kwh", "hp_heat_floor_kwh")))
     out.update(account)
     hp_heat = account.get("hp_heat_kwh")
     out["cop_mean"] = hp_heat / out["hp_kwh"] if hp_heat is not None and out["hp_kwh"] > 0 else None
+    # Per mode: the tanks' heat is bought at the DHW COP and the slabs' at the floor-heating
+    # COP, which the stored-heat correction needs apart (sweep.corrected_consumption).
+    out["hp_dhw_kwh"], out["hp_floor_kwh"] = _mode_split(result, n, dt, out["hp_kwh"])
+    out["cop_dhw"] = out["cop_floor"] = None
+    if account:
+        heat_dhw, heat_floor = account["hp_heat_dhw_kwh"], account["hp_heat_floor_kwh"]
+        if out["hp_dhw_kwh"]:
+            out["cop_dhw"] = heat_dhw / out["hp_dhw_kwh"]
+        if out["hp_floor_kwh"]:
+            out["cop_floor"] = heat_floor / out["hp_floor_kwh"]
+    start, end = out["stored_heat_start_kwh"], out["stored_heat_end_kwh"]
+    out["stored_heat_change_tanks_kwh"] = out["stored_heat_change_zones_kwh"] = None
+    if isinstance(start, dict) and isinstance(end, dict):
+        out["stored_heat_change_tanks_kwh"] = end["tanks"] - start["tanks"]
+        # zones and their slabs together: both are heated by the floor heating's mode
+        out["stored_heat_change_zones_kwh"] = (end["total"] - end["tanks"]) - (start["total"] - start["tanks"])
     return out
 
 
-__all__ = ["compute", "energy_account", "window_rows", "CUMULATIVE", "ACCOUNT_TOLERANCE", "LONG_RUN_COLUMNS"]
+__all__ = ["compute", "energy_account", "window_rows", "CUMULATIVE", "ACCOUNT_TOLERANCE", "LONG_RUN_COLUMNS",
+           "RHO_WATER", "CP_WATER", "T_DELIVERY"]

@@ -96,11 +96,21 @@ _COLOURS = {"Reference": "black", "Clock_DHW": "tab:orange", "VGrid_var": "tab:g
             "MPC24": "tab:red"}
 
 
+def _pm_text(m, h, scale, fmt):
+    if m is None:
+        return "?"
+    return f"{scale * m:{fmt}}" + ("" if h is None else f" ± {scale * h:.1f}")
+
+
 def plot_loss_benefit_stats(summary, out, seeds, suffix=""):
     """One PNG per period, OUT/loss_benefit_<period><suffix>.png, from
     :func:`pyctrl.neighborhood.stats.summarise`: left, the loss-benefit space with each
-    strategy's mean over seeds and its 95 % t-interval in x and in y as error bars; right, the
-    net saving y - x with its interval, strategy by strategy (merged identical runs once)."""
+    strategy's mean over seeds and its 95 % t-interval in x and in y as error bars, y on the
+    paper's axis (% of the reference's use) and, beside each point, the same cut as a share
+    of the reference's losses (the other reading: it is not y); middle, the net saving y - x
+    with its interval, strategy by strategy (merged identical runs once); right, comfort:
+    each strategy's unmet DHW energy minus the reference's (kWh below 45 degC, paired over
+    seeds, 95 % interval) with its mean cold draws."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -112,7 +122,7 @@ def plot_loss_benefit_stats(summary, out, seeds, suffix=""):
         pts = [e for e in summary if e["period"] == period and e["x"] is not None]
         if not pts:
             continue
-        fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 5.2), gridspec_kw={"width_ratios": [1.15, 1]})
+        fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(17, 5.4), gridspec_kw={"width_ratios": [1.15, 1, 0.9]})
         vals = [100 * e[k] for e in pts for k in ("x", "y")]
         lo, hi = min(0.0, *vals), max(0.5, *vals)
         pad = 0.08 * (hi - lo)
@@ -126,13 +136,19 @@ def plot_loss_benefit_stats(summary, out, seeds, suffix=""):
             ye = None if e["y_half"] is None else 100 * e["y_half"]
             ax.errorbar(100 * e["x"], 100 * e["y"], xerr=xe, yerr=ye, fmt="o", ms=6, color=c, ecolor=c,
                         elinewidth=0.8, capsize=2, alpha=0.9, label=lab, zorder=3)
+            text = ""
             if e.get("number") is not None and not e["reference"]:
                 text = e["label"].split(" ", 1)[1].split("=", 1)[1] if len(e["members"]) > 1 else f"{e['number']:g}"
-                ax.annotate(text, (100 * e["x"], 100 * e["y"]), textcoords="offset points", xytext=(5, 4),
+            if e.get("y_loss_share") is not None and not e["reference"]:
+                # the second reading, labelled as such so that it is never read off the y axis
+                text += f" [{100 * e['y_loss_share']:+.0f} % of losses]"
+            if text:
+                ax.annotate(text.strip(), (100 * e["x"], 100 * e["y"]), textcoords="offset points", xytext=(5, 4),
                             fontsize=7, color=c)
         ax.set_xlabel("x: relative increase of electricity use (% of reference use)")
-        ax.set_ylabel("y: relative reduction of curtailment + ohmic losses (%)")
-        ax.set_title(f"{period}: mean over {len(seeds)} seeds, 95 % t-intervals")
+        ax.set_ylabel("y: reduction of curtailment + ohmic losses (% of ref. use)")
+        ax.set_title(f"{period}: mean over {len(seeds)} seeds, 95 % t-intervals\n"
+                     "[...]: the same cut as a share of the reference's losses, not y", fontsize=10)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="best")
         rest = [e for e in pts if not e["reference"]]
@@ -141,11 +157,29 @@ def plot_loss_benefit_stats(summary, out, seeds, suffix=""):
             c = _COLOURS.get(e["strategy"], "tab:purple")
             err = None if e["net_half"] is None else 100 * e["net_half"]
             bx.errorbar(100 * e["net"], yp, xerr=err, fmt="o", color=c, ecolor=c, capsize=3)
+            d = e.get("dhw_unmet_vs_ref")
+            if d is not None:
+                h = e.get("dhw_unmet_vs_ref_half")
+                cx.errorbar(d, yp, xerr=h, fmt="s", color=c, ecolor=c, capsize=3)
+                draws = e.get("dhw_cold_draws")
+                cx.annotate("" if draws is None else f"{draws:.0f} cold draws", (d, yp), textcoords="offset points",
+                            xytext=(4, 4), fontsize=6, color=c)
         bx.axvline(0.0, color="0.6", ls="--", lw=1)
         bx.set_yticks(ypos)
         bx.set_yticklabels([e["label"] for e in rest], fontsize=7)
         bx.set_xlabel("net saving y - x (% of reference use), mean ± 95 % interval")
         bx.grid(alpha=0.3, axis="x")
+        ref = next((e for e in pts if e["reference"]), None)
+        cx.axvline(0.0, color="0.6", ls="--", lw=1)
+        cx.set_yticks(ypos)
+        cx.set_yticklabels([])
+        cx.set_ylim(bx.get_ylim())
+        ref_text = "" if ref is None or ref.get("dhw_unmet_kwh") is None else (
+            f"\nreference: {_pm_text(ref['dhw_unmet_kwh'], ref.get('dhw_unmet_kwh_half'), 1.0, '.1f')} kWh, "
+            f"{_pm_text(ref.get('dhw_cold_draws'), ref.get('dhw_cold_draws_half'), 1.0, '.0f')} cold draws")
+        cx.set_xlabel("unmet DHW energy minus the reference's (kWh below 45 degC)")
+        cx.set_title("comfort: > 0 is colder than the reference" + ref_text, fontsize=8)
+        cx.grid(alpha=0.3, axis="x")
         fig.tight_layout()
         path = Path(out) / f"loss_benefit_{period}{suffix}.png"
         try:

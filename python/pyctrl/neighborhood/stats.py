@@ -19,6 +19,30 @@ below 1 %"), decided from the paired differences by a two-sided paired t-test at
 - **not distinguishable**: it contains the threshold (or fewer than 2 seeds, or every
   difference is exactly 0: the two are the same run).
 
+Two readings of every loss claim: the paper's "cuts curtailment + ohmic losses by more
+than 7 %" is judged once on the paper's axis, y = (L_R - L) / E_use(R) (the same denominator
+as x, so that y - x is a net saving), and once as the cut of the reference's own losses,
+(L_R - L) / L_R; two claim rows, each with its own verdict and its ``reading``.  They differ by
+the factor E_use(R) / L_R (10-30 in the case study), so one can hold while the other does not.
+
+Comfort in every claim: beside each test, the paired difference of the unmet DHW energy
+(``dhw_unmet_kwh``, kWh short of 45 degC) and of the cold draws between the strategy and what
+it is compared with (the rival strategy, or the reference for claims on one strategy's x or
+y), and the claim restated at equal comfort ("... at no more unmet DHW energy than B").  The
+rule (``with_comfort``): a claim **holds with comfort held** only if it holds and the
+strategy's unmet DHW energy is not distinguishably higher than B's, i.e. the paired t-test
+(same alpha) of unmet_A - unmet_B does not give "holds" for "> 0".  A claim that holds while
+its unmet DHW energy is distinguishably higher "holds, but at more unmet DHW energy"; a claim
+that does not hold or is not distinguishable keeps that verdict (comfort cannot rescue it);
+without unmet DHW figures it says so.
+
+Stored heat beside every claim on x: the same test with x uncorrected (``verdict_uncorrected``)
+and with the single-COP correction (``verdict_mean_cop``), and the size of the correction,
+x - x_uncorrected of the tested difference in percentage points with its t-interval over
+seeds (``correction_pp``, ``correction_lo``, ``correction_hi``); ``correction_flips`` is true
+where the verdict with x uncorrected differs.  The members compared ("best" rule, "best"
+MPC24) are those chosen on the corrected means in every variant, so only the x differs.
+
 Merging (:func:`merge_identical`): cases of one family whose runs issued the same command
 sequence (``mpc.commands_sha256`` in metrics.json, a hash of every command vector the MPC
 returned in the window) in every seed of a period are the same run of a deterministic plant
@@ -36,6 +60,17 @@ ALPHA = 1.0 - LEVEL
 #: Claim thresholds, in % of the reference's use unless said otherwise.
 BARELY_PCT = 1.0          #: "barely increases consumption": x below +1 %
 LOSS_CUT_PCT = {"winter": 7.0, "summer": 9.0}   #: "more than 7 %" / "almost 10 %" (taken as >= 9 %)
+#: The paper's season a window chosen from the weather stands for (periods.WINDOW_NAMES): the
+#: spring window holds the paper's March period, the summer window its July one, so their
+#: claims are the paper's claims of that season.
+SEASON_OF = {"winter": "winter", "summer": "summer", "peak-spring": "winter", "peak-summer": "summer"}
+
+
+def season(period):
+    """"winter" or "summer" for a period whose claims are the paper's of that season
+    ("winter", "summer", "peak-spring@...", "peak-summer@..."), else None."""
+    name = str(period).strip().partition("@")[0]
+    return SEASON_OF.get(name)
 SEED_MAX = 10 ** 6
 
 
@@ -186,14 +221,32 @@ def merged_label(group, rows_by_label):
     return " = ".join(group)
 
 
+#: Per-run figures :func:`summarise` gives a mean and a t-interval of (fractions of the
+#: reference's use, except y_loss_share: of its losses; the comfort figures in kWh and draws).
+INTERVAL_KEYS = ("x", "y", "net", "x_uncorrected", "x_mean_cop", "x_correction", "y_loss_share",
+                 "dhw_cold_draws", "dhw_unmet_kwh")
+
+
+def _value(r, name):
+    if name == "net":
+        return r["y"] - r["x"]
+    v = r.get(name)
+    return v if isinstance(v, (int, float)) and not isinstance(v, bool) else None
+
+
 def summarise(rows, level=LEVEL):
     """One entry per distinct run and period: strategy, label (merged), members, number, n
-    seeds, and mean/half-width of x, y, net (= y - x), all as fractions of the reference's use,
-    plus the mean of some diagnostics.  Identical runs are merged (:func:`merge_identical`)."""
+    seeds, and mean/half-width (``NAME``, ``NAME_half``) of every :data:`INTERVAL_KEYS`: x, y,
+    net (= y - x), x_uncorrected, x_mean_cop, x_correction (x - x_uncorrected), all fractions
+    of the reference's use; y_loss_share, a fraction of the reference's losses; cold draws and
+    unmet DHW energy (kWh), and ``dhw_unmet_vs_ref`` (unmet DHW energy minus the reference's,
+    paired over the seeds); plus the mean of some diagnostics.  Identical runs are merged
+    (:func:`merge_identical`)."""
     table = per_seed(rows)
     out = []
     for period, groups in merge_identical(rows).items():
         by_label = {lab: table[(period, lab)] for g in groups for lab in g}
+        ref = next((runs for runs in by_label.values() if next(iter(runs.values())).get("reference")), None)
         for g in groups:
             runs = by_label[g[0]]
             first = next(iter(runs.values()))
@@ -201,11 +254,13 @@ def summarise(rows, level=LEVEL):
             e = {"period": period, "strategy": first["strategy"], "label": merged_label(g, by_label),
                  "members": list(g), "number": first.get("number"), "reference": bool(first.get("reference")),
                  "n": len(seeds), "seeds": seeds}
-            for name, f in (("x", lambda r: r["x"]), ("y", lambda r: r["y"]),
-                            ("net", lambda r: r["y"] - r["x"]), ("x_uncorrected", lambda r: r.get("x_uncorrected"))):
-                m, h, _ = t_interval([f(runs[s]) for s in seeds], level)
+            for name in INTERVAL_KEYS:
+                m, h, _ = t_interval([_value(runs[s], name) for s in seeds], level)
                 e[name], e[name + "_half"] = m, h
-            for k in ("consumption_kwh", "pv_curtailed_kwh", "ohmic_loss_kwh", "dhw_cold_draws",
+            t = paired_test(*_pair(runs, ref, "dhw_unmet_kwh"), level) if ref is not None else None
+            e["dhw_unmet_vs_ref"] = None if t is None else t["mean"]
+            e["dhw_unmet_vs_ref_half"] = None if t is None else t["half"]
+            for k in ("consumption_kwh", "pv_curtailed_kwh", "ohmic_loss_kwh",
                       "mpc_upper_bound_plans", "mpc_fallbacks", "mpc_bias_mean_k",
                       "mpc_delivered_over_cleared"):
                 vals = [runs[s].get(k) for s in seeds if isinstance(runs[s].get(k), (int, float))]
@@ -216,10 +271,26 @@ def summarise(rows, level=LEVEL):
     return out
 
 
+def _pair(a, b, name):
+    """({seed: a's name}, {seed: b's name}) over the seeds where both have a number."""
+    va = {s: _value(r, name) for s, r in a.items()}
+    vb = {s: _value(r, name) for s, r in (b or {}).items()}
+    seeds = [s for s in va if va[s] is not None and vb.get(s) is not None]
+    return {s: va[s] for s in seeds}, {s: vb[s] for s in seeds}
+
+
 # --------------------------------------------------------------------------- claims
 
-def _net(runs):
-    return {s: r["y"] - r["x"] for s, r in runs.items()}
+#: Which x each variant of a claim on x reads (sweep.add_coordinates).
+X_BASES = {"corrected": "x", "uncorrected": "x_uncorrected", "mean COP": "x_mean_cop"}
+
+
+def _net(runs, x="x"):
+    return {s: r["y"] - r[x] for s, r in runs.items() if r.get(x) is not None}
+
+
+def _x(runs, x="x"):
+    return {s: r[x] for s, r in runs.items() if r.get(x) is not None}
 
 
 def _family(table, period, strategy):
@@ -243,13 +314,40 @@ def _pct(v):
     return None if v is None else 100.0 * v
 
 
+#: A claim row's keys (claims.csv's columns), every row has them all.
+CLAIM_KEYS = ("claim", "reading", "period", "compared", "verdict", "mean", "lo", "hi", "n", "p", "unit",
+              "verdict_uncorrected", "verdict_mean_cop", "correction_pp", "correction_lo", "correction_hi",
+              "correction_flips", "comfort_against", "unmet_diff_kwh", "unmet_lo", "unmet_hi", "unmet_p",
+              "unmet_higher", "cold_draws_diff", "cold_draws_lo", "cold_draws_hi", "with_comfort",
+              "claim_with_comfort")
+READING_USE = "% of reference use"
+READING_AXIS = "y on the paper's axis: % of reference use"
+READING_SHARE = "share of reference losses: (L_R - L) / L_R"
+
+
+def comfort_verdict(claim_verdict, unmet_test):
+    """The claim "at no more unmet DHW energy than B" (module docstring): "holds with comfort
+    held" only when ``claim_verdict`` is "holds" and the paired test of unmet_A - unmet_B does
+    not put it distinguishably above 0; ``unmet_test`` None: no unmet DHW figures."""
+    if claim_verdict != "holds":
+        return claim_verdict
+    if unmet_test is None or unmet_test["n"] == 0:
+        return "holds; comfort unknown (no unmet DHW energy)"
+    if verdict(unmet_test, 0.0, above=True) == "holds":
+        return "holds, but at more unmet DHW energy (not with comfort held)"
+    return "holds with comfort held"
+
+
 def claims(rows, level=LEVEL):
-    """The paper's claims (the README's list), each with its test and verdict.
+    """The paper's claims (the README's list), each with its test, verdict, comfort and the
+    stored-heat correction beside it (the module docstring; :data:`CLAIM_KEYS`).
 
     "Best" members of a family are picked on the mean net saving over seeds, then compared on
-    paired differences over the same seeds.  Returns a list of dicts: claim, period, compared,
-    verdict, and the test's mean, lo, hi (in % of the reference's use, or % of the reference's
-    losses for the loss cut), n, p.
+    paired differences over the same seeds.  Returns a list of dicts: claim, reading, period,
+    compared, verdict, and the test's mean, lo, hi (in % of the reference's use, or % of the
+    reference's losses for the share reading), n, p; then the verdicts with x uncorrected and
+    at the mean COP, the correction in pp, and the comfort comparison (unmet DHW energy in
+    kWh and cold draws, strategy minus ``comfort_against``) with ``with_comfort``.
     """
     raw = per_seed(rows)
     table = {}  # identical runs once, under their merged label
@@ -260,44 +358,99 @@ def claims(rows, level=LEVEL):
     periods = list(dict.fromkeys(p for p, _ in table))
     out = []
 
-    def add(claim, period, compared, test, v, unit="% of reference use", scale=100.0):
-        out.append({"claim": claim, "period": period, "compared": compared, "verdict": v,
-                    "mean": None if test["mean"] is None else scale * test["mean"],
-                    "lo": None if test["lo"] is None else scale * test["lo"],
-                    "hi": None if test["hi"] is None else scale * test["hi"],
-                    "n": test["n"], "p": test["p"], "unit": unit})
+    def scaled(v, scale):
+        return None if v is None else scale * v
+
+    def add(claim, period, compared, test, v, a_runs, b_runs, b_name, unit=READING_USE, scale=100.0,
+            reading=READING_USE, variants=None):
+        """``variants``: basis -> (test, verdict) of the same claim on another x; the
+        correction is the corrected minus the uncorrected tested difference's x part."""
+        row = dict.fromkeys(CLAIM_KEYS)
+        row.update({"claim": claim, "reading": reading, "period": period, "compared": compared, "verdict": v,
+                    "mean": scaled(test["mean"], scale), "lo": scaled(test["lo"], scale),
+                    "hi": scaled(test["hi"], scale), "n": test["n"], "p": test["p"], "unit": unit})
+        if variants:
+            row["verdict_uncorrected"] = variants["uncorrected"][1]
+            row["verdict_mean_cop"] = variants["mean COP"][1]
+            corr = variants["correction"]
+            row.update({"correction_pp": scaled(corr["mean"], 100.0), "correction_lo": scaled(corr["lo"], 100.0),
+                        "correction_hi": scaled(corr["hi"], 100.0),
+                        "correction_flips": (variants["uncorrected"][1] is not None
+                                             and variants["uncorrected"][1] != v)})
+        ua, ub = _pair(a_runs, b_runs, "dhw_unmet_kwh")
+        ut = paired_test(ua, ub, level) if ua else None
+        ca, cb = _pair(a_runs, b_runs, "dhw_cold_draws")
+        ct = paired_test(ca, cb, level) if ca else None
+        row["comfort_against"] = b_name
+        if ut is not None:
+            row.update({"unmet_diff_kwh": ut["mean"], "unmet_lo": ut["lo"], "unmet_hi": ut["hi"], "unmet_p": ut["p"],
+                        "unmet_higher": verdict(ut, 0.0, above=True)})
+        if ct is not None:
+            row.update({"cold_draws_diff": ct["mean"], "cold_draws_lo": ct["lo"], "cold_draws_hi": ct["hi"]})
+        row["with_comfort"] = comfort_verdict(v, ut)
+        row["claim_with_comfort"] = f"{claim}, at no more unmet DHW energy than {b_name}"
+        out.append(row)
+
+    def x_claim(a_runs, b_runs, quantity, threshold=0.0, above=True):
+        """(test, verdict, variants) of "quantity(A) - quantity(B) vs threshold" for every x
+        basis (quantity is _net or _x; b_runs None: against 0)."""
+        res = {}
+        for basis, x in X_BASES.items():
+            qa = quantity(a_runs, x)
+            qb = quantity(b_runs, x) if b_runs is not None else {s: 0.0 for s in qa}
+            t = paired_test(qa, qb, level)
+            res[basis] = (t, verdict(t, threshold, above) if qa else None)
+        # x - x_uncorrected of A (minus B's): what the correction moved the tested x by.
+        da = {s: r["x"] - r["x_uncorrected"] for s, r in a_runs.items() if r.get("x_uncorrected") is not None}
+        db = ({s: r["x"] - r["x_uncorrected"] for s, r in b_runs.items() if r.get("x_uncorrected") is not None}
+              if b_runs is not None else {s: 0.0 for s in da})
+        res["correction"] = paired_test(da, db, level) if da else dict.fromkeys(("mean", "lo", "hi"))
+        if res["uncorrected"][1] is None:
+            res["uncorrected"] = (None, None)
+        if res["mean COP"][1] is None:
+            res["mean COP"] = (None, None)
+        t, v = res.pop("corrected")
+        return t, v, res
 
     for period in periods:
         mpc24, mpc12 = _family(table, period, "MPC24"), _family(table, period, "MPC12")
         rules = {**_family(table, period, "Clock_DHW"), **_family(table, period, "VGrid_var")}
         ref = _family(table, period, "Reference")
+        refruns = next(iter(ref.values())) if ref else None
         b24, b12, brule = _best(mpc24), _best(mpc12), _best(rules)
         if b24 and brule:
-            t = paired_test(_net(mpc24[b24]), _net(rules[brule]), level)
+            t, v, var = x_claim(mpc24[b24], rules[brule], _net)
             add("MPC24 outperforms all rule-based strategies (net saving y - x)", period,
-                f"{b24} - {brule} (best rule)", t, verdict(t))
-        if period == "summer" and brule:
+                f"{b24} - {brule} (best rule)", t, v, mpc24[b24], rules[brule], brule, variants=var)
+        if season(period) == "summer" and brule:
             for lab in sorted(mpc24, key=lambda L: next(iter(mpc24[L].values())).get("number") or 0):
-                t = paired_test(_net(mpc24[lab]), _net(rules[brule]), level)
-                add("in summer only MPC24 k=8 outperforms every rule", period, f"{lab} - {brule}", t,
-                    verdict(t))
+                t, v, var = x_claim(mpc24[lab], rules[brule], _net)
+                add("in summer only MPC24 k=8 outperforms every rule", period, f"{lab} - {brule}", t, v,
+                    mpc24[lab], rules[brule], brule, variants=var)
         if b24:
-            x = {s: r["x"] for s, r in mpc24[b24].items()}
-            t = paired_test(x, {s: 0.0 for s in x}, level)
-            add(f"MPC24 barely increases consumption (x < +{BARELY_PCT:g} %)", period, f"{b24}: x", t,
-                verdict(t, BARELY_PCT / 100.0, above=False))
-        if b24 and ref:
-            refruns = next(iter(ref.values()))
+            t, v, var = x_claim(mpc24[b24], None, _x, BARELY_PCT / 100.0, above=False)
+            add(f"MPC24 barely increases consumption (x < +{BARELY_PCT:g} %)", period, f"{b24}: x", t, v,
+                mpc24[b24], refruns, "the reference", variants=var)
+        thr = LOSS_CUT_PCT.get(season(period))
+        if b24 and refruns and thr is not None:
+            # Reading 1: the cut as a share of the reference's own losses (what the verdict
+            # "holds" of earlier versions rested on).
             cut = {s: (loss_kwh(refruns[s]) - loss_kwh(r)) / loss_kwh(refruns[s])
                    for s, r in mpc24[b24].items() if s in refruns and loss_kwh(refruns[s]) > 0}
             t = paired_test(cut, {s: 0.0 for s in cut}, level)
-            thr = LOSS_CUT_PCT.get(period)
-            if thr is not None:
-                add(f"MPC24 cuts curtailment + ohmic losses by more than {thr:g} % of the reference's",
-                    period, f"{b24}: (L_R - L) / L_R", t, verdict(t, thr / 100.0), unit="% of reference losses")
+            add(f"MPC24 cuts curtailment + ohmic losses by more than {thr:g} % of the reference's losses",
+                period, f"{b24}: (L_R - L) / L_R", t, verdict(t, thr / 100.0), mpc24[b24], refruns,
+                "the reference", unit="% of reference losses", reading=READING_SHARE)
+            # Reading 2: y on the paper's loss-benefit axis, the same denominator as x.
+            y = {s: r["y"] for s, r in mpc24[b24].items()}
+            t = paired_test(y, {s: 0.0 for s in y}, level)
+            add(f"MPC24 cuts curtailment + ohmic losses by more than {thr:g} % on the paper's axis "
+                "(y, % of the reference's use)", period, f"{b24}: y = (L_R - L) / E_use,R", t,
+                verdict(t, thr / 100.0), mpc24[b24], refruns, "the reference", reading=READING_AXIS)
         if b24 and b12:
-            t = paired_test(_net(mpc24[b24]), _net(mpc12[b12]), level)
-            add("MPC12 is worse than MPC24 (net saving)", period, f"{b24} - {b12}", t, verdict(t))
+            t, v, var = x_claim(mpc24[b24], mpc12[b12], _net)
+            add("MPC12 is worse than MPC24 (net saving)", period, f"{b24} - {b12}", t, v, mpc24[b24], mpc12[b12],
+                b12, variants=var)
     return out
 
 
@@ -311,19 +464,38 @@ def _pm(m, h, scale=100.0, fmt="+.2f"):
     return f"{scale * m:{fmt}} ± {scale * h:.2f}"
 
 
+def _iv(m, lo, hi, fmt="+.2f"):
+    if m is None:
+        return ""
+    return f"{m:{fmt}}" + ("" if lo is None else f" [{lo:{fmt}}, {hi:{fmt}}]")
+
+
 def stats_markdown(summary, claim_rows, seeds, level=LEVEL):
     """The statistics and claims as Markdown (what stats.md holds)."""
     n = len(seeds)
     lines = [f"Seeds: {', '.join(map(str, seeds))} ({n}). Each value is the mean over seeds ± the half-width "
-             f"of its {100 * level:g} % t-interval (Student's t, n - 1 = {n - 1} degrees of freedom), "
-             "in % of the reference's electricity use of the same seed. net = y - x.", ""]
-    lines += ["| period | strategy | x (%) | y (%) | net (%) | cold draws | upper bound binds (plans) |",
-              "|---|---|---|---|---|---|---|"]
+             f"of its {100 * level:g} % t-interval (Student's t, n - 1 = {n - 1} degrees of freedom). "
+             "x, y and net = y - x are in % of the reference's electricity use of the same seed (y: the paper's "
+             "axis); the loss cut is the same reduction as a share of the reference's own losses, a different "
+             "reading. x is corrected for the stored heat per mode (tanks at the run's DHW COP, zones and slabs "
+             "at its floor-heating COP); the correction column is x - x uncorrected, in percentage points. "
+             "Unmet DHW: kWh the draws lacked at 45 degC, all dwellings; 'vs ref.' is the paired difference "
+             "with the reference.", ""]
+    lines += ["| period | strategy | x (%) | x uncorrected (%) | correction (pp) | y (% of ref. use) | "
+              "loss cut (% of ref. losses) | net (%) | cold draws | unmet DHW (kWh) | unmet DHW vs ref. (kWh) | "
+              "upper bound binds (plans) |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for e in summary:
         ub = e.get("mpc_upper_bound_plans_max")
-        lines.append(f"| {e['period']} | {e['label']} | {_pm(e['x'], e['x_half'])} | {_pm(e['y'], e['y_half'])} | "
+        g = e.get
+        lines.append(f"| {e['period']} | {e['label']} | {_pm(e['x'], e['x_half'])} | "
+                     f"{_pm(g('x_uncorrected'), g('x_uncorrected_half'))} | "
+                     f"{_pm(g('x_correction'), g('x_correction_half'))} | {_pm(e['y'], e['y_half'])} | "
+                     f"{_pm(g('y_loss_share'), g('y_loss_share_half'), fmt='+.1f')} | "
                      f"{_pm(e['net'], e['net_half'])} | "
-                     f"{'' if e['dhw_cold_draws'] is None else format(e['dhw_cold_draws'], '.1f')} | "
+                     f"{_pm(g('dhw_cold_draws'), g('dhw_cold_draws_half'), 1.0, '.1f')} | "
+                     f"{_pm(g('dhw_unmet_kwh'), g('dhw_unmet_kwh_half'), 1.0, '.2f')} | "
+                     f"{'' if e['reference'] else _pm(g('dhw_unmet_vs_ref'), g('dhw_unmet_vs_ref_half'), 1.0)} | "
                      f"{'' if ub is None else f'max {ub:g}'} |")
     merged = [e for e in summary if len(e["members"]) > 1]
     if merged:
@@ -332,14 +504,29 @@ def stats_markdown(summary, claim_rows, seeds, level=LEVEL):
     lines += ["", f"Claims: paired differences over the same seeds; two-sided paired t-test at "
               f"alpha = {ALPHA:.2f} (the {100 * level:g} % interval of the mean difference). holds: the "
               "interval lies on the claimed side of the threshold; does not hold: on the other side; "
-              "not distinguishable: it contains it.", "",
-              "| claim | period | compared | mean difference [95 % interval] | p | verdict |",
-              "|---|---|---|---|---|---|"]
+              "not distinguishable: it contains it. Each loss claim is judged twice, once per reading. "
+              "Stored heat: the verdict with x uncorrected and the correction (x - x uncorrected of the "
+              "tested difference, pp, 95 % interval), marked FLIPS where the two verdicts differ. Comfort: "
+              "unmet DHW energy and cold draws, strategy minus the one it is compared with; a claim holds "
+              "with comfort held only if it holds and its unmet DHW energy is not distinguishably higher "
+              "(paired t-test, same alpha).", "",
+              "| claim | reading | period | compared | mean difference [95 % interval] | p | verdict | "
+              "x uncorrected: verdict; correction (pp) | unmet DHW vs comparator (kWh) | cold draws vs "
+              "comparator | with comfort held |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in claim_rows:
-        iv = "" if c["mean"] is None else (f"{c['mean']:+.2f}" + (
-            f" [{c['lo']:+.2f}, {c['hi']:+.2f}]" if c["lo"] is not None else "") + f" {c['unit']}")
+        iv = "" if c["mean"] is None else _iv(c["mean"], c["lo"], c["hi"]) + f" {c['unit']}"
         p = "" if c["p"] is None else (f"{c['p']:.3f}" if c["p"] >= 1e-3 else f"{c['p']:.1e}")
-        lines.append(f"| {c['claim']} | {c['period']} | {c['compared']} | {iv} | {p} | **{c['verdict']}** |")
+        corr = ""
+        if c.get("verdict_uncorrected") is not None or c.get("correction_pp") is not None:
+            corr = (f"{c.get('verdict_uncorrected') or '?'}; {_iv(c.get('correction_pp'), c.get('correction_lo'), c.get('correction_hi'))}"
+                    + (" **FLIPS**" if c.get("correction_flips") else ""))
+        against = c.get("comfort_against") or ""
+        unmet = _iv(c.get("unmet_diff_kwh"), c.get("unmet_lo"), c.get("unmet_hi"))
+        draws = _iv(c.get("cold_draws_diff"), c.get("cold_draws_lo"), c.get("cold_draws_hi"), "+.1f")
+        lines.append(f"| {c['claim']} | {c.get('reading') or ''} | {c['period']} | {c['compared']} | {iv} | {p} | "
+                     f"**{c['verdict']}** | {corr} | {unmet + (f' (vs {against})' if unmet else '')} | {draws} | "
+                     f"{c.get('with_comfort') or ''} |")
     return "\n".join(lines) + "\n"
 
 
@@ -369,4 +556,4 @@ def write_stats(rows, out, seeds):
 
 
 __all__ = ["parse_seeds", "t_interval", "paired_test", "verdict", "summarise", "merge_identical", "claims",
-           "write_stats", "stats_markdown"]
+           "comfort_verdict", "write_stats", "stats_markdown", "CLAIM_KEYS", "INTERVAL_KEYS"]

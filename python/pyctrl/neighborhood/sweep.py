@@ -30,21 +30,29 @@ run R of that period (the built-in reference strategy, whatever other case is la
 "Reference")::
 
     x = (E_corr - E_use(R)) / E_use(R)             relative increase of electricity use
-    y = (E_loss(R) - E_loss) / E_use(R)            relative reduction of losses
-    E_corr = E_use - (dU - dU(R)) / COP            use corrected for the stored heat
+    y = (E_loss(R) - E_loss) / E_use(R)            relative reduction of losses (the paper's axis)
+    E_corr = E_use - (dU_tank - dU_tank(R)) / COP_dhw - (dU_zone - dU_zone(R)) / COP_floor
 
 with E_use the neighbourhood's electricity use over the evaluation window (heat pumps
-and households, ``consumption_kwh``), dU the change of the heat stored in tanks, zones
-and slabs over the window (``stored_heat_change_kwh``, > 0 when it ends with more) and
-COP the run's own mean COP (``cop_mean``): a run that ends with less heat stored than
-the reference did has borrowed it, and pays it back at its own COP (E_corr > E_use).
-Each row also has ``consumption_corrected_kwh`` and ``x_uncorrected`` (from E_use);
-``x_basis`` says "corrected", or "uncorrected" where a run or its reference lacks dU
-or COP (then x is the uncorrected figure).  E_loss is the PV curtailment plus the
-feeder's ohmic losses (``pv_curtailed_kwh + ohmic_loss_kwh``).  Both are divided by the same
-quantity, the reference's use, so y - x is the net saving as a fraction of
-it and the diagonal y = x is the status quo: a strategy above it saves more
-than it spends.
+and households, ``consumption_kwh``), dU_tank the change of the heat stored in the tanks
+and dU_zone that in the zones with their slabs over the window
+(``stored_heat_change_tanks_kwh``, ``stored_heat_change_zones_kwh``; > 0 when it ends with
+more), and COP_dhw, COP_floor the run's own COP in each mode (``cop_dhw``, ``cop_floor``):
+a run that ends with less heat stored than the reference did has borrowed it, and pays it
+back at the COP of the mode that stores it (a tank's heat at about 2.4, a slab's at 3.8).
+Each row also has ``consumption_corrected_kwh`` (E_corr), ``x_uncorrected`` (from E_use),
+``x_mean_cop`` (the earlier correction, E_use - (dU - dU(R)) / cop_mean, one mean COP for
+both modes) and ``x_correction`` = x - x_uncorrected (what the correction moved x by);
+``x_basis`` says "corrected per mode", "corrected at the mean COP" where a run lacks the
+per-mode figures (then x = x_mean_cop), or "uncorrected" where a run or its reference lacks
+dU or COP (then x = x_uncorrected).  E_loss is the PV curtailment plus the feeder's ohmic
+losses (``pv_curtailed_kwh + ohmic_loss_kwh``).  x and y are divided by the same quantity,
+the reference's use, so y - x is the net saving as a fraction of it and the diagonal y = x
+is the status quo: a strategy above it saves more than it spends.  The same cut as a share
+of the reference's own losses, (E_loss(R) - E_loss) / E_loss(R), is ``y_loss_share``: a
+second reading of the paper's "cuts the losses by 7 %", never to be confused with y (it is
+E_use(R) / E_loss(R) times larger, 10-30x in the case study).  Comfort sits beside them:
+``dhw_cold_draws`` and ``dhw_unmet_kwh`` (the DHW energy short of 45 degC, metrics.py).
 """
 import contextlib
 import json
@@ -65,7 +73,9 @@ from ..errors import PyctrlError, SettingsError, TargetError
 #: Metric keys every run reports (the neighbourhood's metrics JSON); a finished run has them all.
 METRIC_KEYS = ("consumption_kwh", "hp_kwh", "household_kwh", "pv_produced_kwh", "pv_curtailed_kwh",
                "ohmic_loss_kwh", "self_consumption", "dhw_cold_draws", "zone_deficit_kh", "max_voltage_v",
-               "inverter_trips", "wall_s", "stored_heat_change_kwh", "cop_mean")
+               "inverter_trips", "wall_s", "stored_heat_change_kwh", "cop_mean", "dhw_unmet_kwh",
+               "stored_heat_change_tanks_kwh", "stored_heat_change_zones_kwh", "hp_dhw_kwh", "hp_floor_kwh",
+               "cop_dhw", "cop_floor")
 PERIODS = ("winter", "summer")
 #: Default per-run time limit (s): a 3-day run takes 2-10 s on one core, a simulated year
 #: a few minutes, so only a hung controller reaches it.
@@ -1308,9 +1318,15 @@ def _usable(r):
 
 
 def add_coordinates(rows):
-    """Add x and y (see the module docstring) to each row, against its period's reference: the
-    first finished run of the built-in reference (``row["reference"]``), never a row that is
-    only labelled so."""
+    """Add x, y and their companions (see the module docstring) to each row, against its
+    period's and seed's reference: the first finished run of the built-in reference
+    (``row["reference"]``), never a row that is only labelled so.
+
+    Columns: ``x`` (per-mode corrected, else at the mean COP, else uncorrected; ``x_basis``
+    says which), ``x_uncorrected``, ``x_mean_cop``, ``x_correction`` (x - x_uncorrected),
+    ``consumption_corrected_kwh``, ``y`` (the paper's axis, % of the reference's use) and
+    ``y_loss_share`` (the same cut as a share of the reference's losses; None when the
+    reference lost nothing)."""
     refs = {}
     for r in rows:  # per period and seed: each seed is its own scenario
         if r.get("reference") and _usable(r) and r["consumption_kwh"] > 0:
@@ -1318,17 +1334,26 @@ def add_coordinates(rows):
     for r in rows:
         ref = refs.get((r["period"], r.get("seed")))
         r["x"] = r["y"] = None
+        for k in ("x_uncorrected", "x_mean_cop", "x_correction", "x_basis", "consumption_corrected_kwh",
+                  "y_loss_share"):
+            r[k] = None
         if ref is None or not _usable(r):
             continue
         use_ref = ref["consumption_kwh"]
         loss_ref = ref["pv_curtailed_kwh"] + ref["ohmic_loss_kwh"]
         loss = r["pv_curtailed_kwh"] + r["ohmic_loss_kwh"]
-        corrected = corrected_consumption(r, ref)
+        per_mode = corrected_consumption(r, ref, per_mode=True)
+        mean_cop = corrected_consumption(r, ref, per_mode=False)
+        corrected = per_mode if per_mode is not None else mean_cop
         r["consumption_corrected_kwh"] = corrected
         r["x_uncorrected"] = (r["consumption_kwh"] - use_ref) / use_ref
-        r["x_basis"] = "uncorrected" if corrected is None else "corrected"
+        r["x_mean_cop"] = None if mean_cop is None else (mean_cop - use_ref) / use_ref
+        r["x_basis"] = ("corrected per mode" if per_mode is not None else
+                        "corrected at the mean COP" if mean_cop is not None else "uncorrected")
         r["x"] = r["x_uncorrected"] if corrected is None else (corrected - use_ref) / use_ref
+        r["x_correction"] = r["x"] - r["x_uncorrected"]
         r["y"] = (loss_ref - loss) / use_ref
+        r["y_loss_share"] = (loss_ref - loss) / loss_ref if loss_ref > 0 else None
     return rows
 
 
@@ -1336,20 +1361,47 @@ def _finite(v):
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def corrected_consumption(row, ref):
-    """E_use - (dU - dU(ref)) / COP of ``row`` (module docstring), or None when ``row`` or
-    ``ref`` lacks ``stored_heat_change_kwh`` or ``row`` a positive ``cop_mean``."""
-    du, du_ref, cop = row.get("stored_heat_change_kwh"), ref.get("stored_heat_change_kwh"), row.get("cop_mean")
-    if not (_finite(du) and _finite(du_ref) and _finite(cop) and cop > 0 and _finite(row.get("consumption_kwh"))):
+def corrected_consumption(row, ref, per_mode=None):
+    """E_corr of ``row`` against ``ref`` (module docstring), or None when it cannot be had.
+
+    ``per_mode=True``: E_use - (dU_tank - dU_tank(ref)) / cop_dhw - (dU_zone - dU_zone(ref)) /
+    cop_floor, each stored heat at the COP of the mode that stores it; None when either run
+    lacks the two parts of dU or ``row`` a positive cop_dhw or cop_floor.
+    ``per_mode=False``: the single-COP figure E_use - (dU - dU(ref)) / cop_mean; None when
+    ``row`` or ``ref`` lacks ``stored_heat_change_kwh`` or ``row`` a positive ``cop_mean``.
+    ``per_mode=None`` (default): what x uses, the per-mode figure where it can be had, else
+    the single-COP one."""
+    if per_mode is None:
+        e = corrected_consumption(row, ref, True)
+        return e if e is not None else corrected_consumption(row, ref, False)
+    if not _finite(row.get("consumption_kwh")):
         return None
-    return row["consumption_kwh"] - (du - du_ref) / cop
+    if per_mode:
+        parts = [(row.get("stored_heat_change_tanks_kwh"), ref.get("stored_heat_change_tanks_kwh"), row.get("cop_dhw")),
+                 (row.get("stored_heat_change_zones_kwh"), ref.get("stored_heat_change_zones_kwh"),
+                  row.get("cop_floor"))]
+    else:
+        parts = [(row.get("stored_heat_change_kwh"), ref.get("stored_heat_change_kwh"), row.get("cop_mean"))]
+    if not all(_finite(du) and _finite(du_ref) and _finite(cop) and cop > 0 for du, du_ref, cop in parts):
+        return None
+    return row["consumption_kwh"] - sum((du - du_ref) / cop for du, du_ref, cop in parts)
 
 
 # --------------------------------------------------------------------------- results
 
 SUMMARY_COLUMNS = (("strategy", "period", "seed", "plant", "label", "number", "target", "key") + METRIC_KEYS
-                   + tuple(f"mpc_{k}" for k in MPC_ROW_KEYS) + ("consumption_corrected_kwh", "x",
-                                                                "x_uncorrected", "x_basis", "y", "status", "note"))
+                   + tuple(f"mpc_{k}" for k in MPC_ROW_KEYS)
+                   + ("consumption_corrected_kwh", "x", "x_uncorrected", "x_mean_cop", "x_correction", "x_basis",
+                      "y", "y_loss_share", "status", "note"))
+#: What summary.md shows of each row: where it sits (x, y and the loss share, the two readings
+#: of the cut), what the stored-heat correction moved x by, and the comfort it did it at.
+SUMMARY_SHOWN = ("period", "seed", "label", "consumption_kwh", "pv_curtailed_kwh", "ohmic_loss_kwh",
+                 "max_voltage_v", "inverter_trips", "dhw_cold_draws", "dhw_unmet_kwh", "x", "x_uncorrected",
+                 "x_correction", "y", "y_loss_share", "status", "note")
+#: How summary.md titles a column where the key alone could be misread.
+_SHOWN_TITLES = {"x": "x (% of ref. use)", "x_uncorrected": "x uncorrected (% of ref. use)",
+                 "x_correction": "stored-heat correction of x (pp)", "y": "y (% of ref. use)",
+                 "y_loss_share": "loss cut (% of ref. losses)", "dhw_unmet_kwh": "unmet DHW (kWh below 45 degC)"}
 
 
 def write_summary(rows, out):
@@ -1357,6 +1409,8 @@ def write_summary(rows, out):
 
     ``note`` says why a run was (re)done: "redone: metrics.json lacks ...", "retried: the
     previous attempt failed (...)", "new run: seed 0 -> 7", or "not run" after a stop.
+    summary.md titles y "(% of ref. use)", the paper's axis, and y_loss_share "(% of ref.
+    losses)", so that neither reading is taken for the other.
     """
     import csv
     import io
@@ -1368,9 +1422,8 @@ def write_summary(rows, out):
         w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in SUMMARY_COLUMNS})
     with _atomic.replacing(out / "summary.csv", "w", newline="") as f:
         f.write(buf.getvalue())
-    shown = ("period", "seed", "label", "consumption_kwh", "pv_curtailed_kwh", "ohmic_loss_kwh", "max_voltage_v",
-             "inverter_trips", "dhw_cold_draws", "x", "x_uncorrected", "y", "status", "note")
-    lines = ["| " + " | ".join(shown) + " |", "|" + "---|" * len(shown)]
+    shown = SUMMARY_SHOWN
+    lines = ["| " + " | ".join(_SHOWN_TITLES.get(k, k) for k in shown) + " |", "|" + "---|" * len(shown)]
     for r in rows:
         lines.append("| " + " | ".join(_fmt(r.get(k), k).replace("|", "/") for k in shown) + " |")
     _atomic.write_text(out / "summary.md", "\n".join(lines) + "\n")
@@ -1380,8 +1433,12 @@ def _fmt(v, key):
     if v is None:
         return ""
     if isinstance(v, float):
-        if key in ("x", "x_uncorrected", "y"):
+        if key in ("x", "x_uncorrected", "x_mean_cop", "y"):
             return f"{100 * v:+.2f} %"
+        if key == "y_loss_share":
+            return f"{100 * v:+.1f} % of losses"
+        if key == "x_correction":
+            return f"{100 * v:+.2f} pp"
         return f"{v:.2f}" if math.isfinite(v) else str(v)
     return str(v)
 
@@ -1390,8 +1447,27 @@ COLOURS = {"Reference": "black", "Clock_DHW": "tab:orange", "VGrid_var": "tab:gr
            "MPC24": "tab:red"}
 
 
+def _loss_share_axis(ax, pts):
+    """A right-hand axis of ``ax`` reading y as a share of the reference's losses, when every
+    point of ``pts`` has one reference (then y_loss_share = y x E_use(R) / E_loss(R) is the same
+    linear map for all); else None, and the points carry their own share as a label."""
+    factors = {round(r["y_loss_share"] / r["y"], 9) for r in pts
+               if r.get("y_loss_share") is not None and r.get("y") not in (None, 0.0)}
+    seeds = {r.get("seed") for r in pts}
+    if len(seeds) != 1 or len(factors) != 1:
+        return None
+    f = factors.pop()
+    sec = ax.secondary_yaxis("right", functions=(lambda y: y * f, lambda s: s / f))
+    sec.set_ylabel("the same cut as a share of the reference's losses (%)")
+    return f
+
+
 def plot(rows, out):
-    """One loss-benefit PNG per period: OUT/loss_benefit_<period>.png."""
+    """One PNG per period, OUT/loss_benefit_<period>.png: left, the loss-benefit space (y on the
+    paper's axis, % of the reference's use, on the left; the same cut as a share of the
+    reference's losses on the right-hand axis, or beside each point when the rows are of
+    several seeds); right, comfort against the net saving: each run's unmet DHW energy (kWh
+    below 45 degC), with its cold draws beside it."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -1400,11 +1476,12 @@ def plot(rows, out):
         pts = [r for r in rows if r["period"] == period and r.get("x") is not None]
         if not pts:
             continue
-        fig, ax = plt.subplots(figsize=(6.5, 5))
+        fig, (ax, cx) = plt.subplots(1, 2, figsize=(12, 5), gridspec_kw={"width_ratios": [1.2, 1]})
         lo = min(0.0, *(100 * r["x"] for r in pts), *(100 * r["y"] for r in pts))
         hi = max(0.5, *(100 * r["x"] for r in pts), *(100 * r["y"] for r in pts))
         pad = 0.05 * (hi - lo)
         ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], color="0.6", lw=1, ls="--", label="status quo")
+        one_map = _loss_share_axis(ax, pts)
         seen = set()
         for r in pts:
             colour = "black" if r.get("reference") else COLOURS.get(r["strategy"], "tab:purple")
@@ -1414,14 +1491,33 @@ def plot(rows, out):
             seen.add(r["strategy"])
             ax.scatter(100 * r["x"], 100 * r["y"], s=60, color=colour, label=lab, zorder=3,
                        edgecolor="white")
-            if r.get("number") is not None:
-                ax.annotate(f"{r['number']:g}", (100 * r["x"], 100 * r["y"]), textcoords="offset points",
+            text = "" if r.get("number") is None else f"{r['number']:g}"
+            if one_map is None and r.get("y_loss_share") is not None and not r.get("reference"):
+                text += f" ({100 * r['y_loss_share']:+.0f} % of losses)"
+            if text:
+                ax.annotate(text.strip(), (100 * r["x"], 100 * r["y"]), textcoords="offset points",
                             xytext=(5, 4), fontsize=8, color=colour)
-        ax.set_xlabel("relative increase of electricity use (% of reference use)")
-        ax.set_ylabel("relative reduction of curtailment + ohmic losses (% of reference use)")
+            unmet = r.get("dhw_unmet_kwh")
+            if _finite(unmet):
+                cx.scatter(100 * (r["y"] - r["x"]), unmet, s=50, color=colour, zorder=3, edgecolor="white")
+                draws = r.get("dhw_cold_draws")
+                cx.annotate(("" if r.get("number") is None else f"{r['number']:g}: ")
+                            + ("" if draws is None else f"{draws:g} cold"), (100 * (r["y"] - r["x"]), unmet),
+                            textcoords="offset points", xytext=(5, 3), fontsize=7, color=colour)
+        ax.set_xlabel("x: relative increase of electricity use (% of reference use)")
+        ax.set_ylabel("y: reduction of curtailment + ohmic losses (% of ref. use)")
         ax.set_title(f"Loss-benefit space, {period}")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="best")
+        ref = next((r for r in pts if r.get("reference")), None)
+        if ref is not None and _finite(ref.get("dhw_unmet_kwh")):
+            cx.axhline(ref["dhw_unmet_kwh"], color="black", ls=":", lw=1, label="reference's unmet DHW")
+            cx.legend(fontsize=8, loc="best")
+        cx.axvline(0.0, color="0.6", ls="--", lw=1)
+        cx.set_xlabel("net saving y - x (% of reference use)")
+        cx.set_ylabel("unmet DHW energy (kWh below 45 degC), all dwellings")
+        cx.set_title("comfort: lower is better; cold draws beside each point")
+        cx.grid(alpha=0.3)
         fig.tight_layout()
         path = Path(out) / f"loss_benefit_{period}.png"
         try:
