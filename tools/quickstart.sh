@@ -2,19 +2,21 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # The main job: install and build pyctrl, then run the paper's case study —
 # every DHW control strategy (reference, Clock_DHW, VGrid_var, MPC12, MPC24)
-# on the 33-dwelling neighbourhood in the winter and summer periods — and
-# place them in the loss-benefit space, for ONE occupant seed (seed 0) and the MPCs at
-# k = 0 and 8 only (k = 2, 4, 6 lie between; with the upper bound not binding they are the same
-# run), so that the main job stays under 5 minutes on 2 cores.  The statistics over seeds (means with 95 %
-# intervals, the paper's claims on paired differences) need several seeds:
-#   pyctrl neighborhood sweep --seeds 0-9 --output DIR     (or bench/seed_sweep.py)
+# on the 33-dwelling neighbourhood, on the real Uccle TMYx weather shipped with pyctrl, in both
+# window sets: the paper's dates (winter, summer) and the windows chosen by over-production
+# (peak-spring, peak-summer: `pyctrl neighborhood windows --weather uccle`) — and place them in the
+# loss-benefit space, for ONE occupant seed (seed 0), the rules at dT = 2, 6 and 10 K and the MPCs at
+# k = 0 and 8 only (the other values lie between), 44 runs, so that it stays near 5 minutes on 2 cores.  The statistics over seeds
+# (means with 95 % intervals, the paper's claims on paired differences) need several seeds:
+#   pyctrl neighborhood sweep --seeds 0-9 --weather uccle --periods winter,summer,peak-spring,peak-summer --output DIR
 #
-#   bash tools/quickstart.sh [OUTPUT_DIR]          (default out/)
-#   PYCTRL_WEATHER=/path/uccle.mos bash tools/quickstart.sh   (real weather; default: synthetic)
+#   bash tools/quickstart.sh [OUTPUT_DIR]               (default out/)
+#   PYCTRL_WEATHER=synthetic bash tools/quickstart.sh    (the seeded synthetic year; or any EPW/.mos file)
+#   PYCTRL_PERIODS=winter,summer bash tools/quickstart.sh (one window set only)
 #
-# Output: OUT/case_study/summary.md, summary.csv, loss_benefit_winter.png,
-# loss_benefit_summer.png, neighbourhood_day.png, one folder per run; and the
-# HysteresisRoom week of the core demo in OUT/hysteresis_room*.
+# Output: OUT/case_study/summary.md, summary.csv, loss_benefit_<period>.png per window,
+# neighbourhood_day.png, one folder per run; and the HysteresisRoom week of the core demo in
+# OUT/hysteresis_room*.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 out=${1:-$PYCTRL_ROOT/out}
@@ -28,14 +30,21 @@ pyctrl-sim "${common[@]}" --controller native:hysteresis --output "$out/hysteres
 "$VENV/bin/python" "$PYCTRL_ROOT/tools/show_result.py" "$out/hysteresis_room_python.csv" \
   "$out/hysteresis_room_native.csv" --plot "$out/hysteresis_room.png"
 
-weather=()
-if [ -n "${PYCTRL_WEATHER:-}" ]; then weather=(--weather "$PYCTRL_WEATHER"); fi
-say "case study: every strategy, both periods, seed 0 only, MPC k = 0 and 8 (${PYCTRL_WEATHER:-synthetic weather})"
-pyctrl neighborhood sweep --seed 0 --ks 0,8 --output "$out/case_study" "${weather[@]}"
-pyctrl neighborhood plot-day "$out/case_study/winter/Reference" --output "$out/case_study/neighbourhood_day.png"
+weather=${PYCTRL_WEATHER:-uccle}
+periods=${PYCTRL_PERIODS:-winter,summer,peak-spring,peak-summer}
+say "case study: every strategy family in $periods, seed 0 only, rules at dT = 2, 6, 10 K, MPC k = 0 and 8, weather $weather"
+pyctrl neighborhood sweep --seed 0 --delta-ts 2,6,10 --ks 0,8 --periods "$periods" --weather "$weather" \
+  --output "$out/case_study"
+# The day plot shows the reference's first day of the spring window chosen by over-production
+# (where its inverters trip), else of the first window run.
+day_run=$(ls -d "$out"/case_study/peak-spring*/Reference 2>/dev/null | head -n 1)
+if [ -z "$day_run" ]; then
+  day_run=$(ls -d "$out"/case_study/*/Reference 2>/dev/null | head -n 1)
+fi
+pyctrl neighborhood plot-day "$day_run" --output "$out/case_study/neighbourhood_day.png"
 echo
 cat "$out/case_study/summary.md"
 echo
-say "results in $out/case_study (summary.md, loss_benefit_winter.png, loss_benefit_summer.png)"
+say "results in $out/case_study (summary.md, loss_benefit_<window>.png, neighbourhood_day.png from $day_run)"
 say "one seed only: for means and 95 % intervals over seeds, and the paper's claims tested, run"
-say "  pyctrl neighborhood sweep --seeds 0-9 --output DIR   (DIR/stats.md)"
+say "  pyctrl neighborhood sweep --seeds 0-9 --weather $weather --periods $periods --output DIR   (DIR/stats.md)"

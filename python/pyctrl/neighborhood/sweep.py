@@ -1445,6 +1445,59 @@ def _fmt(v, key):
 
 COLOURS = {"Reference": "black", "Clock_DHW": "tab:orange", "VGrid_var": "tab:green", "MPC12": "tab:blue",
            "MPC24": "tab:red"}
+#: Marker and size per family: MPC12 and MPC24 often land on the same spot (the same plans over
+#: the part of the horizon that matters), so MPC12 is a larger open ring around MPC24's dot and
+#: neither hides the other.
+MARKERS = {"MPC12": dict(marker="o", s=110, facecolors="none", linewidths=1.6),
+           "MPC24": dict(marker="o", s=40), "Clock_DHW": dict(marker="s", s=50), "VGrid_var": dict(marker="D", s=45)}
+
+
+def _marker(strategy, colour):
+    m = dict(MARKERS.get(strategy, dict(marker="o", s=60)))
+    if m.get("facecolors") == "none":
+        m["edgecolors"] = colour
+    else:
+        m.update(color=colour, edgecolor="white")
+    return m
+
+
+#: Offsets (points) tried in turn for a point's label: right, then above, below, left.
+_LABEL_OFFSETS = [(6, 4), (6, -10), (-6, 8), (-6, -14), (6, 14), (6, -20), (-6, 18), (-6, -24),
+                  (14, 24), (14, -30), (-14, 28), (-14, -34)]
+
+
+def place_labels(ax, items, fontsize):
+    """Annotate ``items`` ([(x, y, text, colour), ...] in data coordinates) so that no label
+    covers another or a point: each takes the first offset of :data:`_LABEL_OFFSETS` whose box
+    (estimated from the text's length and the font size) overlaps no box placed before it and
+    no marker, else the one that overlaps least.  Call it after the limits are final."""
+    fig = ax.figure
+    fig.canvas.draw()
+    px = fig.dpi / 72.0
+    points = [ax.transData.transform((x, y)) for x, y, _, _ in items]
+    r = 6 * px  # a marker's half-size
+    placed = [(x - r, y - r, x + r, y + r) for x, y in points]
+
+    def overlap(a, b):
+        w = min(a[2], b[2]) - max(a[0], b[0])
+        h = min(a[3], b[3]) - max(a[1], b[1])
+        return w * h if w > 0 and h > 0 else 0.0
+
+    for (x, y, text, colour), (X, Y) in zip(items, points):
+        w, h = 0.62 * fontsize * len(text) * px, 1.25 * fontsize * px
+        best = None
+        for dx, dy in _LABEL_OFFSETS:
+            x0 = X + dx * px if dx >= 0 else X + dx * px - w
+            box = (x0, Y + dy * px, x0 + w, Y + dy * px + h)
+            cost = sum(overlap(box, b) for b in placed)
+            if best is None or cost < best[0]:
+                best = (cost, dx, dy, box)
+            if cost == 0:
+                break
+        _, dx, dy, box = best
+        placed.append(box)
+        ax.annotate(text, (x, y), textcoords="offset points", xytext=(dx, dy), fontsize=fontsize, color=colour,
+                    ha="left" if dx >= 0 else "right", va="bottom")
 
 
 def _loss_share_axis(ax, pts):
@@ -1483,27 +1536,27 @@ def plot(rows, out):
         ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], color="0.6", lw=1, ls="--", label="status quo")
         one_map = _loss_share_axis(ax, pts)
         seen = set()
+        left_labels, right_labels = [], []
         for r in pts:
             colour = "black" if r.get("reference") else COLOURS.get(r["strategy"], "tab:purple")
             if r["strategy"] in COLOURS and not r.get("reference") and r["strategy"] == "Reference":
                 colour = "tab:purple"  # a user's controller that happens to be called Reference
             lab = r["strategy"] if r["strategy"] not in seen else None
             seen.add(r["strategy"])
-            ax.scatter(100 * r["x"], 100 * r["y"], s=60, color=colour, label=lab, zorder=3,
-                       edgecolor="white")
+            z = 4 if r.get("reference") else 3  # the origin of both axes stays visible
+            ax.scatter(100 * r["x"], 100 * r["y"], label=lab, zorder=z, **_marker(r["strategy"], colour))
             text = "" if r.get("number") is None else f"{r['number']:g}"
             if one_map is None and r.get("y_loss_share") is not None and not r.get("reference"):
                 text += f" ({100 * r['y_loss_share']:+.0f} % of losses)"
             if text:
-                ax.annotate(text.strip(), (100 * r["x"], 100 * r["y"]), textcoords="offset points",
-                            xytext=(5, 4), fontsize=8, color=colour)
+                left_labels.append((100 * r["x"], 100 * r["y"], text.strip(), colour))
             unmet = r.get("dhw_unmet_kwh")
             if _finite(unmet):
-                cx.scatter(100 * (r["y"] - r["x"]), unmet, s=50, color=colour, zorder=3, edgecolor="white")
+                cx.scatter(100 * (r["y"] - r["x"]), unmet, zorder=z, **_marker(r["strategy"], colour))
                 draws = r.get("dhw_cold_draws")
-                cx.annotate(("" if r.get("number") is None else f"{r['number']:g}: ")
-                            + ("" if draws is None else f"{draws:g} cold"), (100 * (r["y"] - r["x"]), unmet),
-                            textcoords="offset points", xytext=(5, 3), fontsize=7, color=colour)
+                right_labels.append((100 * (r["y"] - r["x"]), unmet,
+                                     ("" if r.get("number") is None else f"{r['number']:g}: ")
+                                     + ("" if draws is None else f"{draws:g} cold"), colour))
         ax.set_xlabel("x: relative increase of electricity use (% of reference use)")
         ax.set_ylabel("y: reduction of curtailment + ohmic losses (% of ref. use)")
         ax.set_title(f"Loss-benefit space, {period}")
@@ -1518,7 +1571,10 @@ def plot(rows, out):
         cx.set_ylabel("unmet DHW energy (kWh below 45 degC), all dwellings")
         cx.set_title("comfort: lower is better; cold draws beside each point")
         cx.grid(alpha=0.3)
+        cx.margins(x=0.14, y=0.08)  # room for the labels of the outermost points
         fig.tight_layout()
+        place_labels(ax, left_labels, 8)
+        place_labels(cx, right_labels, 7)
         path = Path(out) / f"loss_benefit_{period}.png"
         try:
             _atomic.savefig(fig, path, dpi=110)
