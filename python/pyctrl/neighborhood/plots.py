@@ -73,6 +73,9 @@ def plot_day(run_dir, output, day=None, title=None):
     ax2.step(hours, (on < 0.5).sum(axis=1), where="post", color="tab:red", lw=0.8, alpha=0.7)
     ax2.set_ylabel("inverters tripped", color="tab:red")
     ax2.set_ylim(0, max(1, int((on < 0.5).sum(axis=1).max())) * 1.1)
+    from matplotlib.ticker import MaxNLocator
+
+    ax2.yaxis.set_major_locator(MaxNLocator(integer=True))  # a count of inverters: no fractions
     ax[1].set_ylabel("power, all dwellings (kW)")
     ax[1].legend(fontsize=7, loc="upper left")
     ax[2].plot(hours, T_top, color="tab:green", lw=0.5, alpha=0.5)
@@ -82,7 +85,13 @@ def plot_day(run_dir, output, day=None, title=None):
     ax[2].set_xlabel("hour of the day")
     ax[2].legend(fontsize=7, loc="lower left")
     ax[2].set_xlim(0, 24)
-    fig.suptitle(title or f"{record['strategy']}, {record['period']}, day {day + 1}")
+    import datetime as _dt
+
+    from .periods import CALENDAR_YEAR
+
+    date = _dt.date(CALENDAR_YEAR, 1, 1) + _dt.timedelta(days=int(t0 // 86400.0))
+    fig.suptitle(title or f"{record['strategy']}, {record['period']}, day {day + 1} "
+                          f"({date.day} {date.strftime('%B')} of the typical year)")
     fig.tight_layout()
     from .._atomic import savefig
     try:
