@@ -43,6 +43,37 @@ seeds (``correction_pp``, ``correction_lo``, ``correction_hi``); ``correction_fl
 where the verdict with x uncorrected differs.  The members compared ("best" rule, "best"
 MPC24) are those chosen on the corrected means in every variant, so only the x differs.
 
+MPC24 against every rule (:func:`holm`, :func:`holm_family`): "MPC24 outperforms all
+rule-based strategies" is a statement about every rule, so it is tested against every rule
+present in the period (each Clock_DHW and VGrid_var member, merged runs once), not only against
+the best one: the best rule is picked on the same seeds that then test it, which favours the
+rule least likely to lose by chance and so makes "MPC24 beats the best rule" optimistic as a
+test of "beats them all" (it ignores the other m - 1 comparisons).  For each rule the paired
+t-test of net_MPC24 - net_rule (the same quantity and test as above) gives a **two-sided**
+p-value, the same two-sided test the verdicts above rest on (p < alpha exactly when the 95 %
+interval excludes 0); the m p-values are adjusted by the Holm-Bonferroni step-down method,
+p_holm_(i) = max_{j <= i} min(1, (m - j + 1) p_(j)) over the p-values sorted ascending, which
+holds the family-wise error rate at alpha without assuming the comparisons independent (they
+are not: they share MPC24's seeds).  A rule is *beaten* when its Holm p < alpha and the mean
+difference is > 0, *better* when its Holm p < alpha and the mean is < 0 (the direction of a
+two-sided rejection, as :func:`verdict` reads the side of the interval).  The claim
+
+- **holds** when every rule is beaten;
+- **does not hold** when any rule is better than MPC24;
+- **not distinguishable** otherwise.
+
+The row names the number of rules tested, the worst (closest) rival, the rule with the weakest
+evidence that MPC24 beats it (the largest one-sided p, i.e. the lowest t statistic of the
+difference; it is the rule whose Holm p decides the verdict), its raw and Holm-adjusted p and,
+in ``holm_family``, every rule's test.  There is no standard Holm-adjusted interval: the
+mean, lo and hi shown are the worst rival's **unadjusted** 95 % interval, and only the p-values
+are adjusted.  The earlier test, MPC24 against the best rule alone, stays as its own row,
+labelled "against the best rule, picked on the same seeds: optimistic".  MPC24's own member is
+still the best on the means of the same seeds (as before): that selection favours MPC24 and is
+not corrected here.  The stored-heat variants of the row (x uncorrected, mean COP) are the
+same Holm family on that x; the correction's size is that of the worst rival's difference; its
+comfort comparison is against the worst rival.
+
 Merging (:func:`merge_identical`): cases of one family whose runs issued the same command
 sequence (``mpc.commands_sha256`` in metrics.json, a hash of every command vector the MPC
 returned in the window) in every seed of a period are the same run of a deterministic plant
@@ -152,6 +183,77 @@ def verdict(test, threshold=0.0, above=True):
     if hi < threshold:
         return "does not hold" if above else "holds"
     return "not distinguishable"
+
+
+def holm(pvalues):
+    """Holm-Bonferroni step-down adjusted p-values, in the order given.
+
+    Sorted ascending, p_(1) <= ... <= p_(m): p_holm_(i) = max_{j <= i} min(1, (m - j + 1) p_(j)).
+    The running maximum makes the adjusted values monotone in the raw ones, so "p_holm < alpha"
+    rejects exactly the hypotheses the step-down procedure rejects at alpha (it stops at the
+    first p_(j) > alpha / (m - j + 1), and everything after it stays).  Ties give equal values
+    whatever their order (the running maximum carries the first one's)."""
+    p = [float(v) for v in pvalues]
+    if any(not (0.0 <= v <= 1.0) for v in p):  # also refuses NaN
+        raise ValueError(f"holm: p-values must lie in [0, 1], got {p}")
+    m = len(p)
+    out = [0.0] * m
+    running = 0.0
+    for rank, i in enumerate(sorted(range(m), key=lambda k: p[k])):  # rank = j - 1
+        running = max(running, min(1.0, (m - rank) * p[i]))
+        out[i] = running
+    return out
+
+
+def _p_two_sided(test):
+    """The two-sided p of a paired test, for :func:`holm`: 1 when the test cannot tell (the
+    same run, or fewer than 2 seeds: no evidence either way), 0 when every difference is the
+    same non-zero number (zero spread: the interval is that point, and :func:`verdict` decides
+    on it; paired_test leaves p undefined there)."""
+    if test["identical"] or test["lo"] is None:
+        return 1.0
+    return test["p"] if test["p"] is not None else 0.0
+
+
+def holm_family(tests, alpha=ALPHA):
+    """"A beats every rule", from ``tests`` {rule: paired_test of A - rule} (module docstring).
+
+    Returns {"m", "verdict", "worst", "rivals"}: rivals, one dict per rule in the order given,
+    with label, mean, lo, hi (the unadjusted interval), n, p (raw two-sided), p_holm, p_one_sided
+    (of "A - rule > 0") and decision ("MPC24 better", "rule better", "not distinguishable");
+    worst, the label of the closest rival (largest one-sided p, then smallest mean)."""
+    labels = list(tests)
+    raw = [_p_two_sided(tests[lab]) for lab in labels]
+    adj = holm(raw)
+    rivals = []
+    for lab, p, ph in zip(labels, raw, adj):
+        t = tests[lab]
+        mean = t["mean"]
+        if mean is None:
+            one = 0.5  # no seed in common: no evidence either way, like an identical run
+        else:
+            # One-sided p of "difference > 0" from the two-sided one and the side: it orders the
+            # rivals by how weak the evidence is that A beats them (same df: by t statistic).
+            one = p / 2.0 if mean > 0 else (1.0 - p / 2.0 if mean < 0 else 0.5)
+        if ph < alpha and mean is not None and mean > 0:
+            decision = "MPC24 better"
+        elif ph < alpha and mean is not None and mean < 0:
+            decision = "rule better"
+        else:
+            decision = "not distinguishable"
+        rivals.append({"label": lab, "mean": mean, "lo": t["lo"], "hi": t["hi"], "n": t["n"], "p": p,
+                       "p_holm": ph, "p_one_sided": one, "decision": decision})
+    if not rivals:
+        return {"m": 0, "verdict": "not distinguishable", "worst": None, "rivals": []}
+    if any(r["decision"] == "rule better" for r in rivals):
+        v = "does not hold"
+    elif all(r["decision"] == "MPC24 better" for r in rivals):
+        v = "holds"
+    else:
+        v = "not distinguishable"
+    worst = min(rivals, key=lambda r: (-r["p_one_sided"], math.inf if r["mean"] is None else r["mean"],
+                                       r["label"]))
+    return {"m": len(rivals), "verdict": v, "worst": worst["label"], "rivals": rivals}
 
 
 # --------------------------------------------------------------------------- rows
@@ -319,7 +421,10 @@ CLAIM_KEYS = ("claim", "reading", "period", "compared", "verdict", "mean", "lo",
               "verdict_uncorrected", "verdict_mean_cop", "correction_pp", "correction_lo", "correction_hi",
               "correction_flips", "comfort_against", "unmet_diff_kwh", "unmet_lo", "unmet_hi", "unmet_p",
               "unmet_higher", "cold_draws_diff", "cold_draws_lo", "cold_draws_hi", "with_comfort",
-              "claim_with_comfort")
+              "claim_with_comfort", "selection", "rules_tested", "worst_rival", "p_holm", "holm_family")
+#: ``selection`` of the two rows of "MPC24 outperforms all rule-based strategies".
+SELECTION_HOLM = "every rule, Holm-adjusted"
+SELECTION_BEST = "against the best rule, picked on the same seeds: optimistic"
 READING_USE = "% of reference use"
 READING_AXIS = "y on the paper's axis: % of reference use"
 READING_SHARE = "share of reference losses: (L_R - L) / L_R"
@@ -348,6 +453,12 @@ def claims(rows, level=LEVEL):
     reference's losses for the share reading), n, p; then the verdicts with x uncorrected and
     at the mean COP, the correction in pp, and the comfort comparison (unmet DHW energy in
     kWh and cold draws, strategy minus ``comfort_against``) with ``with_comfort``.
+
+    "MPC24 outperforms all rule-based strategies" gives two rows per period (``selection``):
+    MPC24 against every rule with Holm-adjusted p-values (:func:`holm_family`; ``rules_tested``,
+    ``worst_rival``, its raw ``p`` and ``p_holm``, every rule's test in ``holm_family``; mean,
+    lo, hi: the worst rival's unadjusted 95 % interval), then against the best rule alone,
+    picked on the same seeds (optimistic, kept for comparison with earlier versions).
     """
     raw = per_seed(rows)
     table = {}  # identical runs once, under their merged label
@@ -362,9 +473,10 @@ def claims(rows, level=LEVEL):
         return None if v is None else scale * v
 
     def add(claim, period, compared, test, v, a_runs, b_runs, b_name, unit=READING_USE, scale=100.0,
-            reading=READING_USE, variants=None):
+            reading=READING_USE, variants=None, extra=None):
         """``variants``: basis -> (test, verdict) of the same claim on another x; the
-        correction is the corrected minus the uncorrected tested difference's x part."""
+        correction is the corrected minus the uncorrected tested difference's x part.
+        ``extra``: further CLAIM_KEYS of the row (the Holm family's)."""
         row = dict.fromkeys(CLAIM_KEYS)
         row.update({"claim": claim, "reading": reading, "period": period, "compared": compared, "verdict": v,
                     "mean": scaled(test["mean"], scale), "lo": scaled(test["lo"], scale),
@@ -389,6 +501,7 @@ def claims(rows, level=LEVEL):
             row.update({"cold_draws_diff": ct["mean"], "cold_draws_lo": ct["lo"], "cold_draws_hi": ct["hi"]})
         row["with_comfort"] = comfort_verdict(v, ut)
         row["claim_with_comfort"] = f"{claim}, at no more unmet DHW energy than {b_name}"
+        row.update(extra or {})
         out.append(row)
 
     def x_claim(a_runs, b_runs, quantity, threshold=0.0, above=True):
@@ -418,10 +531,35 @@ def claims(rows, level=LEVEL):
         ref = _family(table, period, "Reference")
         refruns = next(iter(ref.values())) if ref else None
         b24, b12, brule = _best(mpc24), _best(mpc12), _best(rules)
+        if b24 and rules:
+            # Every rule, Holm-adjusted (module docstring), on each x basis; the verdict on the
+            # corrected x is the claim's, the other two sit beside it as for every claim on x.
+            fams = {}
+            for basis, x in X_BASES.items():
+                qa = _net(mpc24[b24], x)
+                fams[basis] = (holm_family({lab: paired_test(qa, _net(runs, x), level)
+                                            for lab, runs in rules.items()}) if qa else None)
+            fam = fams["corrected"]
+            worst = fam["worst"]
+            w = next(r for r in fam["rivals"] if r["label"] == worst)
+            # The worst rival's own test gives the row's (unadjusted) interval and the size of
+            # the stored-heat correction; its single-test verdicts are replaced by the family's.
+            t, _, var = x_claim(mpc24[b24], rules[worst], _net)
+            for basis in ("uncorrected", "mean COP"):
+                var[basis] = (None, None if fams[basis] is None else fams[basis]["verdict"])
+            family = "; ".join(
+                f"{r['label']}: {_iv(_pct(r['mean']), _pct(r['lo']), _pct(r['hi']))} pp, p {_p(r['p'])}, "
+                f"Holm p {_p(r['p_holm'])}, {r['decision']}" for r in fam["rivals"])
+            add(f"MPC24 outperforms all rule-based strategies (net saving y - x; {SELECTION_HOLM})", period,
+                f"{b24} - each of {fam['m']} rules (Holm); closest: {worst}", t, fam["verdict"], mpc24[b24],
+                rules[worst], worst, variants=var,
+                extra={"selection": SELECTION_HOLM, "rules_tested": fam["m"], "worst_rival": worst, "p": w["p"],
+                       "p_holm": w["p_holm"], "holm_family": family})
         if b24 and brule:
             t, v, var = x_claim(mpc24[b24], rules[brule], _net)
-            add("MPC24 outperforms all rule-based strategies (net saving y - x)", period,
-                f"{b24} - {brule} (best rule)", t, v, mpc24[b24], rules[brule], brule, variants=var)
+            add(f"MPC24 outperforms all rule-based strategies (net saving y - x; {SELECTION_BEST})", period,
+                f"{b24} - {brule} (best rule)", t, v, mpc24[b24], rules[brule], brule, variants=var,
+                extra={"selection": SELECTION_BEST, "rules_tested": 1, "worst_rival": brule})
         if season(period) == "summer" and brule:
             for lab in sorted(mpc24, key=lambda L: next(iter(mpc24[L].values())).get("number") or 0):
                 t, v, var = x_claim(mpc24[lab], rules[brule], _net)
@@ -470,6 +608,10 @@ def _iv(m, lo, hi, fmt="+.2f"):
     return f"{m:{fmt}}" + ("" if lo is None else f" [{lo:{fmt}}, {hi:{fmt}}]")
 
 
+def _p(p):
+    return "" if p is None else (f"{p:.3f}" if p >= 1e-3 else f"{p:.1e}")
+
+
 def stats_markdown(summary, claim_rows, seeds, level=LEVEL):
     """The statistics and claims as Markdown (what stats.md holds)."""
     n = len(seeds)
@@ -509,14 +651,20 @@ def stats_markdown(summary, claim_rows, seeds, level=LEVEL):
               "tested difference, pp, 95 % interval), marked FLIPS where the two verdicts differ. Comfort: "
               "unmet DHW energy and cold draws, strategy minus the one it is compared with; a claim holds "
               "with comfort held only if it holds and its unmet DHW energy is not distinguishably higher "
-              "(paired t-test, same alpha).", "",
+              "(paired t-test, same alpha). \"MPC24 outperforms all rule-based strategies\" is tested twice: "
+              "against every rule, the two-sided p-values Holm-adjusted over the rules (holds only if every "
+              "rule is beaten at family-wise alpha; does not hold if any rule is distinguishably better), "
+              "with the closest rival's unadjusted interval, its raw p and, in brackets, its Holm p; and "
+              f"{SELECTION_BEST}.", "",
               "| claim | reading | period | compared | mean difference [95 % interval] | p | verdict | "
               "x uncorrected: verdict; correction (pp) | unmet DHW vs comparator (kWh) | cold draws vs "
               "comparator | with comfort held |",
               "|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in claim_rows:
         iv = "" if c["mean"] is None else _iv(c["mean"], c["lo"], c["hi"]) + f" {c['unit']}"
-        p = "" if c["p"] is None else (f"{c['p']:.3f}" if c["p"] >= 1e-3 else f"{c['p']:.1e}")
+        p = _p(c["p"])
+        if c.get("p_holm") is not None:
+            p += f" (Holm {_p(c['p_holm'])}, {c['rules_tested']} rules)"
         corr = ""
         if c.get("verdict_uncorrected") is not None or c.get("correction_pp") is not None:
             corr = (f"{c.get('verdict_uncorrected') or '?'}; {_iv(c.get('correction_pp'), c.get('correction_lo'), c.get('correction_hi'))}"
@@ -527,6 +675,12 @@ def stats_markdown(summary, claim_rows, seeds, level=LEVEL):
         lines.append(f"| {c['claim']} | {c.get('reading') or ''} | {c['period']} | {c['compared']} | {iv} | {p} | "
                      f"**{c['verdict']}** | {corr} | {unmet + (f' (vs {against})' if unmet else '')} | {draws} | "
                      f"{c.get('with_comfort') or ''} |")
+    fam = [c for c in claim_rows if c.get("holm_family")]
+    if fam:
+        lines += ["", "MPC24 against every rule (net saving, MPC24 minus the rule, pp, unadjusted 95 % "
+                  "interval; two-sided p, Holm-adjusted over the rules of the period):", ""]
+        lines += [f"- {c['period']} ({c['rules_tested']} rules, verdict **{c['verdict']}**): {c['holm_family']}"
+                  for c in fam]
     return "\n".join(lines) + "\n"
 
 
@@ -556,4 +710,4 @@ def write_stats(rows, out, seeds):
 
 
 __all__ = ["parse_seeds", "t_interval", "paired_test", "verdict", "summarise", "merge_identical", "claims",
-           "comfort_verdict", "write_stats", "stats_markdown", "CLAIM_KEYS", "INTERVAL_KEYS"]
+           "comfort_verdict", "holm", "holm_family", "write_stats", "stats_markdown", "CLAIM_KEYS", "INTERVAL_KEYS"]
