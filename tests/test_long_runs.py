@@ -133,7 +133,11 @@ def test_the_metrics_of_the_plants_sums_equal_those_of_the_full_table(two_days):
         b = metrics.compute(sums, None, window_start=window, n_dwellings=33)
         # the same figures; sums taken in another order may differ in the last digit
         assert a.keys() == b.keys()
+        for k in metrics.FULL_TABLE_ONLY:  # the per-mode split needs the rows: known, and None, not wrong
+            assert a[k] is not None and b[k] is None, k
         for k in a:
+            if k in metrics.FULL_TABLE_ONLY:
+                continue
             if a[k] is None or isinstance(a[k], str):
                 assert b[k] == a[k], k
             else:

@@ -102,11 +102,16 @@ PLANT_TOTALS = ("hp_kwh", "household_kwh", "consumption_kwh", "pv_produced_kwh",
 ACCOUNT_OUTPUTS = ("tank_heat_kwh", "fh_heat_kwh", "zone_gain_kwh", "draw_kwh", "zone_loss_kwh",
                    "tank_energy_kwh", "zone_energy_kwh")
 #: What a long run keeps of the plant's result (pyctrl.simulate(columns=...)): every metric
-#: above comes from these, at the same values as from the full table, except that the rows'
-#: per-dwelling detail (T_top[k], V[k], P_hp[k]...) is not there for plots.
+#: above comes from these, at the same values as from the full table, but for
+#: :data:`FULL_TABLE_ONLY`; the rows' per-dwelling detail (T_top[k], V[k], P_hp[k]...) is not
+#: there for plots.
 LONG_RUN_COLUMNS = ("time", "T_out") + PLANT_TOTALS + ACCOUNT_OUTPUTS + (
     "slab_energy_kwh", "V_max", "V_min", "P_pv_sum", "P_use_sum", "P_loss", "P_head", "import_kwh", "export_kwh",
     "self_consumption_head")
+#: The metrics a long run cannot give (None there): the electricity per heat-pump mode needs the
+#: rows' P_hp[k] and dhw_cmd[k], which the plant has no running total of, and the per-mode COPs
+#: follow from it.  x then uses the mean COP (x_basis "corrected at the mean COP").
+FULL_TABLE_ONLY = ("hp_dhw_kwh", "hp_floor_kwh", "cop_dhw", "cop_floor")
 #: |residual| of the energy account allowed, as a share of heat_in (plus 0.01 kWh): CVODE's
 #: relative tolerance (1e-6 per step) accumulates over the steps of a window.
 ACCOUNT_TOLERANCE = 1e-3
