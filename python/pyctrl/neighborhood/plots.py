@@ -137,6 +137,7 @@ def plot_loss_benefit_stats(summary, out, seeds, suffix=""):
         pad = 0.08 * (hi - lo)
         ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], color="0.6", lw=1, ls="--", label="status quo")
         seen = set()
+        labels = []
         for e in pts:
             c = "black" if e["reference"] else _COLOURS.get(e["strategy"], "tab:purple")
             lab = e["strategy"] if e["strategy"] not in seen else None
@@ -152,8 +153,7 @@ def plot_loss_benefit_stats(summary, out, seeds, suffix=""):
                 # the second reading, labelled as such so that it is never read off the y axis
                 text += f" [{100 * e['y_loss_share']:+.0f} % of losses]"
             if text:
-                ax.annotate(text.strip(), (100 * e["x"], 100 * e["y"]), textcoords="offset points", xytext=(5, 4),
-                            fontsize=7, color=c)
+                labels.append((100 * e["x"], 100 * e["y"], text.strip(), c))
         ax.set_xlabel("x: relative increase of electricity use (% of reference use)")
         ax.set_ylabel("y: reduction of curtailment + ohmic losses (% of ref. use)")
         ax.set_title(f"{period}: mean over {len(seeds)} seeds, 95 % t-intervals\n"
@@ -186,10 +186,13 @@ def plot_loss_benefit_stats(summary, out, seeds, suffix=""):
         ref_text = "" if ref is None or ref.get("dhw_unmet_kwh") is None else (
             f"\nreference: {_pm_text(ref['dhw_unmet_kwh'], ref.get('dhw_unmet_kwh_half'), 1.0, '.1f')} kWh, "
             f"{_pm_text(ref.get('dhw_cold_draws'), ref.get('dhw_cold_draws_half'), 1.0, '.0f')} cold draws")
-        cx.set_xlabel("unmet DHW energy minus the reference's (kWh below 45 degC)")
+        cx.set_xlabel("unmet DHW minus the reference's (kWh < 45 degC)")
         cx.set_title("comfort: > 0 is colder than the reference" + ref_text, fontsize=8)
         cx.grid(alpha=0.3, axis="x")
         fig.tight_layout()
+        from .sweep import place_labels
+
+        place_labels(ax, labels, 7)
         path = Path(out) / f"loss_benefit_{period}{suffix}.png"
         try:
             savefig(fig, path, dpi=100)

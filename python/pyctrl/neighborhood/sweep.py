@@ -1463,7 +1463,8 @@ def _marker(strategy, colour):
 
 #: Offsets (points) tried in turn for a point's label: right, then above, below, left.
 _LABEL_OFFSETS = [(6, 4), (6, -10), (-6, 8), (-6, -14), (6, 14), (6, -20), (-6, 18), (-6, -24),
-                  (14, 24), (14, -30), (-14, 28), (-14, -34)]
+                  (14, 24), (14, -30), (-14, 28), (-14, -34), (20, 34), (20, -40), (-20, 38), (-20, -44),
+                  (30, 0), (-30, 0), (30, 48), (30, -54)]
 
 
 def place_labels(ax, items, fontsize):
@@ -1483,13 +1484,20 @@ def place_labels(ax, items, fontsize):
         h = min(a[3], b[3]) - max(a[1], b[1])
         return w * h if w > 0 and h > 0 else 0.0
 
+    frame = ax.get_window_extent()
+    inside = (frame.x0, frame.y0, frame.x1, frame.y1)
+
+    def outside(box):  # a label past the axes' edge is clipped or runs over the tick labels
+        area = (box[2] - box[0]) * (box[3] - box[1])
+        return 10.0 * (area - overlap(box, inside))
+
     for (x, y, text, colour), (X, Y) in zip(items, points):
         w, h = 0.62 * fontsize * len(text) * px, 1.25 * fontsize * px
         best = None
         for dx, dy in _LABEL_OFFSETS:
             x0 = X + dx * px if dx >= 0 else X + dx * px - w
             box = (x0, Y + dy * px, x0 + w, Y + dy * px + h)
-            cost = sum(overlap(box, b) for b in placed)
+            cost = sum(overlap(box, b) for b in placed) + outside(box)
             if best is None or cost < best[0]:
                 best = (cost, dx, dy, box)
             if cost == 0:
