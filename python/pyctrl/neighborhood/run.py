@@ -78,25 +78,14 @@ DEFAULT_WARMUP_DAYS = 4
 #: Longest warm-up accepted (days).
 MAX_WARMUP_DAYS = 60
 
-_hash_cache = {}
-
 
 def weather_id(weather):
     """"synthetic", or "sha256:<hex>" of the weather file's content (what the run depends on,
     unlike its path).  A missing file is a :class:`SettingsError`."""
     if weather in (None, "synthetic"):
         return "synthetic"
-    p = Path(weather)
     try:
-        st = p.stat()
-        cache_key = (str(p.resolve()), st.st_size, st.st_mtime_ns)
-        if cache_key not in _hash_cache:
-            h = hashlib.sha256()
-            with open(p, "rb") as f:
-                for block in iter(lambda: f.read(1 << 20), b""):
-                    h.update(block)
-            _hash_cache[cache_key] = "sha256:" + h.hexdigest()
-        return _hash_cache[cache_key]
+        return _profiles.digest(weather)  # memoised on the file's inode, size and times
     except IsADirectoryError:
         raise SettingsError(f"--weather {weather}: is a folder, not an EPW or .mos file") from None
     except OSError as e:
