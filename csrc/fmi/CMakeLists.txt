@@ -36,6 +36,7 @@ endif()
 install(FILES "${PYCTRL_FMU_BUILD_JSON}" DESTINATION ${PYCTRL_INSTALL_LIBDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/csrc/include/pyctrl_model.h DESTINATION ${PYCTRL_INSTALL_CSRC}/include)
 install(FILES ${PROJECT_SOURCE_DIR}/csrc/sim/integrator.c ${PROJECT_SOURCE_DIR}/csrc/sim/integrator.h
+              ${PROJECT_SOURCE_DIR}/csrc/sim/blocks.c ${PROJECT_SOURCE_DIR}/csrc/sim/blocks.h
               ${PROJECT_SOURCE_DIR}/csrc/sim/ranges.c ${PROJECT_SOURCE_DIR}/csrc/sim/ranges.h
         DESTINATION ${PYCTRL_INSTALL_CSRC}/sim)
 install(FILES fmi2_cs.c fmu_rules.h model_description.c ctrl_core.c ctrl_core.h ctrl_fmi2.c ctrl_fmi3.c
@@ -59,6 +60,7 @@ if(PYCTRL_TESTS)
       "/* CMake test build of the room FMU binary (not an exported FMU). */\n"
       "#define PYCTRL_FMU_MODEL \"room\"\n#define PYCTRL_FMU_GUID \"{cmake-test-build}\"\n")
     add_library(pyctrl_fmu_room MODULE fmi2_cs.c ${PROJECT_SOURCE_DIR}/csrc/sim/integrator.c
+                ${PROJECT_SOURCE_DIR}/csrc/sim/blocks.c
                 ${PROJECT_SOURCE_DIR}/csrc/sim/ranges.c $<TARGET_OBJECTS:pyctrl_models>)
     set_target_properties(pyctrl_fmu_room PROPERTIES PREFIX "" OUTPUT_NAME room)
     target_include_directories(pyctrl_fmu_room PRIVATE

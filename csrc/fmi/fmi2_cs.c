@@ -391,7 +391,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component comp)
         return fail(c);
     }
     c->integ = sim_integrator_new(c->m, c->data, c->p, c->u, c->t_start, c->x0, c->tolerance,
-                                  SIM_INTEGRATOR_ATOL, err, sizeof err);
+                                  SIM_INTEGRATOR_ATOL, SIM_METHOD_AUTO, err, sizeof err);
     if (c->integ == NULL) {
         LOG_ERROR(c, "fmi2ExitInitializationMode: %s", err);
         return fail(c);

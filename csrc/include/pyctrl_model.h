@@ -141,6 +141,21 @@ typedef struct pyctrl_model {
     /** Ranges of parameters and commands (see pyctrl_model_range), or NULL. */
     const pyctrl_model_range *ranges;
     int n_ranges;
+
+    /** Independent blocks (0 / NULL if none): states 0 .. n_blocks *
+     *  block_states - 1 form n_blocks blocks of block_states each, block b
+     *  starting at b * block_states, and the derivatives of a block depend
+     *  on its own states only (what couples blocks is held between the
+     *  model's instants, as the neighbourhood's feeder).  The states after
+     *  the blocks must have rates that depend on no state (integrals of
+     *  held powers), constant between instants and input changes.
+     *  block_derivatives evaluates block b alone, xb and dxb being that
+     *  block's slices, and gives what derivatives() gives for it.  Lets the
+     *  harness integrate each block on its own (csrc/sim/blocks.h). */
+    int n_blocks;
+    int block_states;
+    int (*block_derivatives)(const void *data, const double *p, double t, int b, const double *xb, const double *u,
+                             double *dxb);
 } pyctrl_model;
 
 /* ---- registry and helpers (csrc/models/registry.c); not exported ---- */

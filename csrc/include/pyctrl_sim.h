@@ -110,6 +110,29 @@ PYCTRL_SIM_API void pyctrl_sim_result_free(pyctrl_sim_result *r);
 PYCTRL_SIM_API int pyctrl_sim_result_stats(const pyctrl_sim_result *r, long *steps, long *rhs_evals,
                                            long *exchanges);
 
+/**
+ * One counter of the run that produced r, by name: "steps", "rhs_evals",
+ * "exchanges" (as pyctrl_sim_result_stats), "rejected_steps" (steps the
+ * error test or the Newton iteration refused) and "events" (the
+ * discontinuities the integrator was told of: model instants that changed
+ * something, controller samples that changed an input).  Returns 0, or -1
+ * if r is NULL or there is no counter by that name.
+ */
+PYCTRL_SIM_API int pyctrl_sim_result_counter(const pyctrl_sim_result *r, const char *name, long *value);
+
+/** The integrator the run used, "cvode" or "blocks"; "" if r is NULL. */
+PYCTRL_SIM_API const char *pyctrl_sim_result_integrator(const pyctrl_sim_result *r);
+
+/**
+ * The integrator of the runs this process starts from now on: "auto" (the
+ * default; "blocks" for a model whose states split into independent
+ * blocks, as the neighbourhood's dwellings, else "cvode"), "cvode" (CVODE
+ * over all states) or "blocks" (each block on its own, explicit
+ * Dormand-Prince 5(4); refused by a model without blocks).  Returns 0, or
+ * -1 with pyctrl_sim_last_error() set for an unknown name.
+ */
+PYCTRL_SIM_API int pyctrl_sim_set_integrator(const char *name);
+
 /** Message of the last failure in the calling thread; never NULL ("" if none). */
 PYCTRL_SIM_API const char *pyctrl_sim_last_error(void);
 

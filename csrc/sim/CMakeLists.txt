@@ -15,6 +15,7 @@ add_subdirectory(${PROJECT_SOURCE_DIR}/csrc/models ${CMAKE_CURRENT_BINARY_DIR}/m
 add_library(pyctrl_sim SHARED
   run.c
   integrator.c
+  blocks.c
   state_file.c
   describe.c
   error.c

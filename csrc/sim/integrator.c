@@ -7,6 +7,8 @@
  */
 #include "integrator.h"
 
+#include "blocks.h"
+
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_band.h>
@@ -32,6 +34,11 @@ struct sim_integrator {
     const double *p;
     const double *u;
     double t;
+    sim_method method;
+    long events;
+    /* blocks: its own solver and the state; cvode: the rest */
+    sim_blocks *blocks;
+    double *xb;
     SUNContext sunctx;
     N_Vector x;
     SUNMatrix jac;
@@ -40,6 +47,7 @@ struct sim_integrator {
     /* CVodeReInit zeroes CVODE's counters: what earlier segments used. */
     long steps_before;
     long rhs_before;
+    long fails_before;
     char cvode_msg[512]; /* last message from CVODE's error handler */
     char error[1024];
 };
@@ -69,21 +77,68 @@ static void cvode_error(int error_code, const char *module, const char *function
     snprintf(it->cvode_msg, sizeof it->cvode_msg, "%s %s (%d): %s", module, function, error_code, msg);
 }
 
-static void segment_counters(const sim_integrator *it, long *steps, long *rhs_evals)
+static void segment_counters(const sim_integrator *it, long *steps, long *rhs_evals, long *fails)
 {
-    long nst = 0, nfe = 0, nfe_ls = 0;
+    long nst = 0, nfe = 0, nfe_ls = 0, netf = 0, ncf = 0;
     CVodeGetNumSteps(it->cvode, &nst);
     CVodeGetNumRhsEvals(it->cvode, &nfe);
     /* The Jacobian is built by finite differences: those RHS calls are
      * counted separately by the linear solver interface. */
     CVodeGetNumLinRhsEvals(it->cvode, &nfe_ls);
+    CVodeGetNumErrTestFails(it->cvode, &netf);
+    CVodeGetNumNonlinSolvConvFails(it->cvode, &ncf);
     *steps = nst;
     *rhs_evals = nfe + nfe_ls;
+    *fails = netf + ncf;
+}
+
+const char *sim_method_name(sim_method method)
+{
+    switch (method) {
+    case SIM_METHOD_CVODE:
+        return "cvode";
+    case SIM_METHOD_BLOCKS:
+        return "blocks";
+    case SIM_METHOD_AUTO:
+    default:
+        return "auto";
+    }
+}
+
+int sim_method_parse(const char *name, sim_method *method)
+{
+    static const sim_method all[] = {SIM_METHOD_AUTO, SIM_METHOD_CVODE, SIM_METHOD_BLOCKS};
+    size_t i;
+    for (i = 0; name != NULL && i < sizeof all / sizeof all[0]; i++) {
+        if (strcmp(name, sim_method_name(all[i])) == 0) {
+            *method = all[i];
+            return 0;
+        }
+    }
+    return -1;
+}
+
+static sim_integrator *new_blocks(sim_integrator *it, const double *x0, double rtol, double atol, char *err,
+                                  size_t err_cap)
+{
+    const pyctrl_model *m = it->m;
+    char why[512];
+    it->xb = malloc((size_t)m->n_states * sizeof *it->xb);
+    it->blocks = sim_blocks_new(m, rtol, atol, why, sizeof why);
+    if (it->xb == NULL || it->blocks == NULL) {
+        if (err_cap > 0) {
+            snprintf(err, err_cap, "%s", it->blocks == NULL ? why : "out of memory for the state");
+        }
+        sim_integrator_free(it);
+        return NULL;
+    }
+    memcpy(it->xb, x0, (size_t)m->n_states * sizeof *it->xb);
+    return it;
 }
 
 sim_integrator *sim_integrator_new(const pyctrl_model *m, void *data, const double *p, const double *u,
-                                   double t0, const double *x0, double rtol, double atol, char *err,
-                                   size_t err_cap)
+                                   double t0, const double *x0, double rtol, double atol, sim_method method,
+                                   char *err, size_t err_cap)
 {
     sim_integrator *it = calloc(1, sizeof *it);
     int ok = 0;
@@ -99,6 +154,13 @@ sim_integrator *sim_integrator_new(const pyctrl_model *m, void *data, const doub
     it->p = p;
     it->u = u;
     it->t = t0;
+    if (method == SIM_METHOD_AUTO) {
+        method = m->n_blocks > 0 ? SIM_METHOD_BLOCKS : SIM_METHOD_CVODE;
+    }
+    it->method = method;
+    if (method == SIM_METHOD_BLOCKS) {
+        return new_blocks(it, x0, rtol, atol, err, err_cap);
+    }
 
     if (SUNContext_Create(NULL, &it->sunctx) != 0) {
         set_error(it, "model %s: SUNContext_Create failed", m->name);
@@ -164,15 +226,25 @@ int sim_integrator_advance(sim_integrator *it, double t_end)
                 discrete = 1;
             }
         }
-        CVodeSetStopTime(it->cvode, t_next);
-        if (CVode(it->cvode, t_next, it->x, &t_reached, CV_NORMAL) < 0) {
-            set_error(it, "CVODE failed integrating model %s from t=%.17g to t=%.17g: %s", m->name, it->t, t_next,
-                      it->cvode_msg);
-            return -1;
+        if (it->blocks != NULL) {
+            char why[768];
+            if (sim_blocks_advance(it->blocks, it->data, it->p, it->u, it->t, t_next, it->xb, why, sizeof why) !=
+                0) {
+                set_error(it, "integrating model %s from t=%.17g to t=%.17g failed: %s", m->name, it->t, t_next,
+                          why);
+                return -1;
+            }
+        } else {
+            CVodeSetStopTime(it->cvode, t_next);
+            if (CVode(it->cvode, t_next, it->x, &t_reached, CV_NORMAL) < 0) {
+                set_error(it, "CVODE failed integrating model %s from t=%.17g to t=%.17g: %s", m->name, it->t,
+                          t_next, it->cvode_msg);
+                return -1;
+            }
         }
         it->t = t_next;
         if (discrete) {
-            int changed = m->update(it->data, it->p, t_next, N_VGetArrayPointer(it->x), it->u);
+            int changed = m->update(it->data, it->p, t_next, sim_integrator_state(it), it->u);
             if (changed < 0) {
                 set_error(it, "model %s: discrete update failed at t=%.17g", m->name, t_next);
                 return -1;
@@ -187,10 +259,15 @@ int sim_integrator_advance(sim_integrator *it, double t_end)
 
 int sim_integrator_reinit(sim_integrator *it)
 {
-    long steps, rhs_evals;
-    segment_counters(it, &steps, &rhs_evals);
+    long steps, rhs_evals, fails;
+    it->events++;
+    if (it->blocks != NULL) {
+        return 0; /* nothing to restart: each step starts afresh */
+    }
+    segment_counters(it, &steps, &rhs_evals, &fails);
     it->steps_before += steps;
     it->rhs_before += rhs_evals;
+    it->fails_before += fails;
     if (CVodeReInit(it->cvode, it->t, it->x) != CV_SUCCESS) {
         set_error(it, "model %s: CVodeReInit at t=%.17g failed: %s", it->m->name, it->t, it->cvode_msg);
         return -1;
@@ -200,7 +277,7 @@ int sim_integrator_reinit(sim_integrator *it)
 
 double *sim_integrator_state(sim_integrator *it)
 {
-    return N_VGetArrayPointer(it->x);
+    return it->blocks != NULL ? it->xb : N_VGetArrayPointer(it->x);
 }
 
 double sim_integrator_time(const sim_integrator *it)
@@ -208,17 +285,36 @@ double sim_integrator_time(const sim_integrator *it)
     return it->t;
 }
 
+void sim_integrator_get_stats(const sim_integrator *it, sim_integrator_stats *stats)
+{
+    memset(stats, 0, sizeof *stats);
+    stats->method = it->method;
+    stats->events = it->events;
+    if (it->blocks != NULL) {
+        sim_blocks_counters c;
+        sim_blocks_get_counters(it->blocks, &c);
+        stats->steps = c.steps;
+        stats->rejected = c.rejected;
+        stats->rhs_evals = c.model_evals + (c.block_evals + it->m->n_blocks / 2) / it->m->n_blocks;
+        return;
+    }
+    if (it->cvode != NULL) {
+        segment_counters(it, &stats->steps, &stats->rhs_evals, &stats->rejected);
+    }
+    stats->steps += it->steps_before;
+    stats->rhs_evals += it->rhs_before;
+    stats->rejected += it->fails_before;
+}
+
 void sim_integrator_counters(const sim_integrator *it, long *steps, long *rhs_evals)
 {
-    long s = 0, r = 0;
-    if (it->cvode != NULL) {
-        segment_counters(it, &s, &r);
-    }
+    sim_integrator_stats st;
+    sim_integrator_get_stats(it, &st);
     if (steps != NULL) {
-        *steps = it->steps_before + s;
+        *steps = st.steps;
     }
     if (rhs_evals != NULL) {
-        *rhs_evals = it->rhs_before + r;
+        *rhs_evals = st.rhs_evals;
     }
 }
 
@@ -232,6 +328,8 @@ void sim_integrator_free(sim_integrator *it)
     if (it == NULL) {
         return;
     }
+    sim_blocks_free(it->blocks);
+    free(it->xb);
     CVodeFree(&it->cvode);
     if (it->ls != NULL) {
         SUNLinSolFree(it->ls);

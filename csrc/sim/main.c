@@ -43,13 +43,14 @@
 
 static const char usage[] =
     "usage: pyctrl-sim MODEL --controller TARGET [--settings JSON] --period S --stop-time S\n"
-    "                  [--start-time S] [--rtol R] [--param name=value ...] --output FILE [--stats]\n"
+    "                  [--start-time S] [--rtol R] [--integrator NAME] [--param name=value ...]\n"
+    "                  --output FILE [--stats]\n"
     "                  [--initial-state FILE] [--final-state FILE]\n"
     "       pyctrl-sim --list-models\n"
     "       pyctrl-sim MODEL --describe\n"
     "       pyctrl-sim --help\n"
     "\n"
-    "Integrates MODEL with CVODE (BDF) and calls the controller every --period seconds\n"
+    "Integrates MODEL (CVODE BDF, or per block: --integrator) and calls the controller every --period seconds\n"
     "from --start-time (default 0) while t <= --stop-time, as Modelica's\n"
     "when sample(startTime, samplePeriod) does.\n"
     "\n"
@@ -60,7 +61,10 @@ static const char usage[] =
     "  --period S           sample period in seconds (> 0)\n"
     "  --start-time S       first sample and start of the integration (default 0)\n"
     "  --stop-time S        end of the integration\n"
-    "  --rtol R             CVODE relative tolerance (default 1e-6; atol is 1e-8)\n"
+    "  --rtol R             relative tolerance (default 1e-6; atol is 1e-8)\n"
+    "  --integrator NAME    auto (default: blocks for a model with independent blocks of states,\n"
+    "                       as neighborhood's dwellings, else cvode), cvode (CVODE BDF over all\n"
+    "                       states) or blocks (each block on its own, explicit Dormand-Prince 5(4))\n"
     "  --param name=value   override a model parameter (repeatable)\n"
     "  --output FILE        result file: FILE.csv (flushed row by row) or FILE.mat\n"
     "                       (Dymola/OpenModelica MATLAB v4 trajectory)\n"
@@ -340,6 +344,7 @@ int main(int argc, char **argv)
         if (strcmp(option, "--controller") != 0 && strcmp(option, "--settings") != 0 &&
             strcmp(option, "--period") != 0 && strcmp(option, "--start-time") != 0 &&
             strcmp(option, "--stop-time") != 0 && strcmp(option, "--rtol") != 0 &&
+            strcmp(option, "--integrator") != 0 &&
             strcmp(option, "--param") != 0 && strcmp(option, "--output") != 0 &&
             strcmp(option, "--initial-state") != 0 && strcmp(option, "--final-state") != 0) {
             status = usage_error("unknown option \"%s\"%s", arg, "");
@@ -377,6 +382,11 @@ int main(int argc, char **argv)
                 goto cleanup;
             }
             have_stop = 1;
+        } else if (strcmp(option, "--integrator") == 0) {
+            if (pyctrl_sim_set_integrator(value) != 0) {
+                status = usage_error("--integrator must be auto, cvode or blocks, got \"%s\"%s", value, "");
+                goto cleanup;
+            }
         } else if (strcmp(option, "--rtol") == 0) {
             if (parse_number(option, value, &rtol) != 0) {
                 goto cleanup;
@@ -461,10 +471,15 @@ int main(int argc, char **argv)
     rc = pyctrl_sim_run_state(model, controller, settings, start_time, stop_time, period, rtol, params, output,
                               initial_state, final_state, &result);
     if (stats && result != NULL) {
-        long steps = 0, nfe = 0, nex = 0;
+        long steps = 0, nfe = 0, nex = 0, rejected = 0, events = 0;
         pyctrl_sim_result_stats(result, &steps, &nfe, &nex);
-        fprintf(stderr, "pyctrl-sim: %d rows, %ld exchanges, %ld CVODE steps, %ld RHS evaluations, %.6f s\n",
-                pyctrl_sim_result_rows(result), nex, steps, nfe, now_seconds() - t_begin);
+        pyctrl_sim_result_counter(result, "rejected_steps", &rejected);
+        pyctrl_sim_result_counter(result, "events", &events);
+        fprintf(stderr,
+                "pyctrl-sim: %d rows, %ld exchanges, integrator %s: %ld steps (%ld rejected), %ld RHS evaluations, "
+                "%ld events, %.6f s\n",
+                pyctrl_sim_result_rows(result), nex, pyctrl_sim_result_integrator(result), steps, rejected, nfe,
+                events, now_seconds() - t_begin);
     }
     switch (rc) {
     case PYCTRL_SIM_OK:

@@ -53,6 +53,9 @@ struct pyctrl_sim_result {
     long steps;
     long rhs_evals;
     long exchanges;
+    long rejected;
+    long events;
+    const char *integrator; /* static: sim_method_name() */
 };
 
 /* Where a result column takes its value from. */
@@ -180,6 +183,44 @@ const char *pyctrl_sim_result_name(const pyctrl_sim_result *r, int col)
 const double *pyctrl_sim_result_data(const pyctrl_sim_result *r)
 {
     return r != NULL ? r->data : NULL;
+}
+
+int pyctrl_sim_result_counter(const pyctrl_sim_result *r, const char *name, long *value)
+{
+    if (r == NULL || name == NULL || value == NULL) {
+        return -1;
+    }
+    if (strcmp(name, "steps") == 0) {
+        *value = r->steps;
+    } else if (strcmp(name, "rhs_evals") == 0) {
+        *value = r->rhs_evals;
+    } else if (strcmp(name, "exchanges") == 0) {
+        *value = r->exchanges;
+    } else if (strcmp(name, "rejected_steps") == 0) {
+        *value = r->rejected;
+    } else if (strcmp(name, "events") == 0) {
+        *value = r->events;
+    } else {
+        return -1;
+    }
+    return 0;
+}
+
+const char *pyctrl_sim_result_integrator(const pyctrl_sim_result *r)
+{
+    return r != NULL && r->integrator != NULL ? r->integrator : "";
+}
+
+/* The method pyctrl_sim_set_integrator() chose for the runs that follow. */
+static sim_method run_method = SIM_METHOD_AUTO;
+
+int pyctrl_sim_set_integrator(const char *name)
+{
+    if (sim_method_parse(name, &run_method) != 0) {
+        sim_set_error("pyctrl-sim: unknown integrator '%s' (auto, cvode or blocks)", name != NULL ? name : "(null)");
+        return -1;
+    }
+    return 0;
 }
 
 int pyctrl_sim_result_stats(const pyctrl_sim_result *r, long *steps, long *rhs_evals, long *exchanges)
@@ -395,7 +436,13 @@ static int build_columns(const pyctrl_model *m, column *columns, const char **na
 
 static void add_counters(const sim_integrator *it, pyctrl_sim_result *r)
 {
-    sim_integrator_counters(it, &r->steps, &r->rhs_evals);
+    sim_integrator_stats st;
+    sim_integrator_get_stats(it, &st);
+    r->steps = st.steps;
+    r->rhs_evals = st.rhs_evals;
+    r->rejected = st.rejected;
+    r->events = st.events;
+    r->integrator = sim_method_name(st.method);
 }
 
 int pyctrl_sim_run(const char *model, const char *controller, const char *settings, double start_time,
@@ -697,7 +744,8 @@ int pyctrl_sim_run_columns(const char *model, const char *controller, const char
             goto cleanup;
         }
     }
-    integ = sim_integrator_new(m, s.data, s.p, s.u, start_time, s.x0, rtol, SIM_INTEGRATOR_ATOL, err, sizeof err);
+    integ = sim_integrator_new(m, s.data, s.p, s.u, start_time, s.x0, rtol, SIM_INTEGRATOR_ATOL, run_method, err,
+                               sizeof err);
     if (integ == NULL) {
         sim_set_error("pyctrl-sim: %s", err);
         goto cleanup;

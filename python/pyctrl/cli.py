@@ -140,6 +140,9 @@ def _simulate_configure(parser):
     parser.add_argument("--start-time", type=float, default=0.0, metavar="S",
                         help="start of the simulation and first sample (s, default 0)")
     parser.add_argument("--rtol", type=float, default=1e-6, help="solver relative tolerance (default 1e-6)")
+    parser.add_argument("--integrator", choices=("auto", "cvode", "blocks"), default="auto",
+                        help="auto (default: blocks for a model with independent blocks of states, such as "
+                             "neighborhood, else cvode), cvode or blocks (see pyctrl-sim --help)")
     parser.add_argument("--param", "-p", type=_param, action="append", default=[], metavar="NAME=VALUE",
                         help="override a model parameter; repeat for several")
     parser.add_argument("--output", "-o", required=True, metavar="FILE",
@@ -173,7 +176,7 @@ def _simulate_here(args):
     try:
         result = simulate(args.model, args.controller, args.settings,
                           period=args.period, stop_time=args.stop_time, start_time=args.start_time,
-                          rtol=args.rtol, params=dict(args.param) or None,
+                          rtol=args.rtol, integrator=args.integrator, params=dict(args.param) or None,
                           output=None if to_stdout else args.output, hard_stop=True)
     except SimulationError as e:
         print(f"pyctrl simulate: {e}", file=sys.stderr)

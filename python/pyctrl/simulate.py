@@ -37,6 +37,9 @@ const char *pyctrl_sim_result_name(const pyctrl_sim_result *r, int col);
 const double *pyctrl_sim_result_data(const pyctrl_sim_result *r);
 void pyctrl_sim_result_free(pyctrl_sim_result *r);
 int pyctrl_sim_result_stats(const pyctrl_sim_result *r, long *steps, long *rhs_evals, long *exchanges);
+int pyctrl_sim_result_counter(const pyctrl_sim_result *r, const char *name, long *value);
+const char *pyctrl_sim_result_integrator(const pyctrl_sim_result *r);
+int pyctrl_sim_set_integrator(const char *name);
 const char *pyctrl_sim_last_error(void);
 const char *pyctrl_sim_describe(const char *model);
 void pyctrl_sim_request_stop(void);
@@ -53,6 +56,8 @@ void pyctrl_sim_set_progress(pyctrl_sim_progress *progress);
 long pyctrl_sim_recover_output(const char *output, long pid, double *t_last);
 """
 
+#: The integrators of pyctrl_sim_set_integrator() (csrc/include/pyctrl_sim.h).
+INTEGRATORS = ("auto", "cvode", "blocks")
 #: pyctrl_sim_run's status for a run stopped by pyctrl_sim_request_stop() or a signal.
 _ESTOPPED = 3
 #: pyctrl_sim_catch_signals() flags (csrc/include/pyctrl_sim.h).
@@ -203,6 +208,10 @@ def _take_result(ffi, lib, handle):
     stats = None
     if lib.pyctrl_sim_result_stats(handle, counters, counters + 1, counters + 2) == 0:
         stats = {"steps": int(counters[0]), "rhs_evals": int(counters[1]), "exchanges": int(counters[2])}
+        for name in ("rejected_steps", "events"):
+            if lib.pyctrl_sim_result_counter(handle, name.encode(), counters) == 0:
+                stats[name] = int(counters[0])
+        stats["integrator"] = _text(ffi, lib.pyctrl_sim_result_integrator(handle))
     if rows <= 0 or cols <= 0:
         return Result(names, np.empty((0, max(cols, 0)), dtype=np.float64), stats)
     buf = ffi.buffer(lib.pyctrl_sim_result_data(handle), rows * cols * ffi.sizeof("double"))
@@ -220,7 +229,7 @@ def _cstr(ffi, text, keep):
 
 
 def simulate(model, controller, settings=None, *, period, stop_time, start_time=0.0,
-             rtol=1e-6, params=None, output=None, hard_stop=False, columns=None):
+             rtol=1e-6, params=None, output=None, hard_stop=False, columns=None, integrator="auto"):
     """Simulate ``model`` under ``controller`` and return the :class:`Result`.
 
     model      name of a model compiled into pyctrl-sim, e.g. "room" (see :func:`describe`)
@@ -230,7 +239,11 @@ def simulate(model, controller, settings=None, *, period, stop_time, start_time=
     settings   controller settings: a dict (sent as JSON), JSON text, or None
     period     controller sample period in s; first sample at start_time
     stop_time, start_time  in s
-    rtol       CVODE relative tolerance
+    rtol       relative tolerance of the integrator (atol is 1e-8)
+    integrator "auto" (blocks for a model whose states split into independent
+               blocks, as the neighbourhood's dwellings, else cvode), "cvode"
+               (CVODE BDF over all states) or "blocks" (each block on its own,
+               explicit Dormand-Prince 5(4)); see ``pyctrl-sim --help``
     params     model parameter overrides, {"name": value}
     output     if given, the harness also writes the table there (.csv or .mat),
                through a temporary file renamed into place when the run ends:
@@ -256,6 +269,8 @@ def simulate(model, controller, settings=None, *, period, stop_time, start_time=
     where CPython delivers signals; the handlers in force (yours) still run.
     """
     ffi, lib = _load()
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"pyctrl.simulate: integrator must be one of {', '.join(INTEGRATORS)}, got {integrator!r}")
     settings_text = _settings_text(settings)
     params_text = _params_text(params)
     output_text = None if output is None else os.fspath(output)
@@ -271,6 +286,9 @@ def simulate(model, controller, settings=None, *, period, stop_time, start_time=
             float(start_time), float(stop_time), float(period), float(rtol),
             _cstr(ffi, params_text, keep), _cstr(ffi, output_text, keep), ffi.NULL, ffi.NULL,
             _cstr(ffi, columns_text, keep), out)
+    # Process-wide in the harness: set for every run, so none inherits another's.
+    if lib.pyctrl_sim_set_integrator(integrator.encode()) != 0:
+        raise ValueError(_text(ffi, lib.pyctrl_sim_last_error()))
     rc, message, interrupt = _run_interruptibly(ffi, lib, args, hard_stop)
     handle = out[0]
     result = None

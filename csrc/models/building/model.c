@@ -127,4 +127,5 @@ const pyctrl_model pyctrl_model_building = {
      * states and the accumulators follow in the same iteration. */
     BLD_HALF_BANDWIDTH,
     building_ranges, (int)(sizeof building_ranges / sizeof building_ranges[0]),
+    0, 0, NULL, /* no independent blocks: CVODE over all states */
 };

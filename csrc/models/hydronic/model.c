@@ -295,4 +295,5 @@ const pyctrl_model pyctrl_model_hydronic = {
      * block) with the water states at the end. */
     0,
     hydronic_ranges, (int)(sizeof hydronic_ranges / sizeof hydronic_ranges[0]),
+    0, 0, NULL, /* no independent blocks: CVODE over all states */
 };

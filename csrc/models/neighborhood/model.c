@@ -337,29 +337,44 @@ static int nbh_initial_state(const void *data, const double *p, double t0, doubl
     return 0;
 }
 
+/* Dwelling k's states xd (NBH_NXD of them) given what is held: the only
+ * coupling between dwellings is the feeder, which is held too, so this is
+ * all a dwelling's derivatives need (the harness may integrate each
+ * dwelling on its own: pyctrl_model.block_derivatives). */
+static void dwelling_derivatives(const nbh_held *h, const double *p, int k, int dhw, const double *xd, double *dxd)
+{
+    const double q_tank = dhw ? h->hp[k].q_dhw : 0.0;
+    const double q_fh = dhw ? 0.0 : h->hp[k].q_fh;
+    double q_loss;
+    nbh_tank_derivatives(p, h->dhw_lpm[k], h->hot_fraction[k], q_tank, xd, dxd, &q_loss);
+    nbh_zone_derivatives(p, h->t_out, p[P_A_SOL] * h->i_sol, h->q_int[k], h->t_set[k], q_fh, q_loss, xd, dxd);
+}
+
+static int nbh_block_derivatives(const void *data, const double *p, double t, int k, const double *xd,
+                                 const double *u, double *dxd)
+{
+    const nbh_data *d = data;
+    (void)t;
+    dwelling_derivatives(&d->held, p, k, mode_of(u, k), xd, dxd);
+    return 0;
+}
+
 static int nbh_derivatives(const void *data, const double *p, double t, const double *x, const double *u,
                            double *dx)
 {
     const nbh_data *d = data;
     const nbh_held *h = &d->held;
     const feeder_solution *sol;
-    const double q_sol = p[P_A_SOL] * h->i_sol;
     double p_hp = 0.0, q_tank_sum = 0.0, q_fh_sum = 0.0;
     int k;
     (void)t;
 
     for (k = 0; k < NBH_N; k++) {
-        const double *xd = x + XI(k, 0);
-        double *dxd = dx + XI(k, 0);
         const int dhw = mode_of(u, k);
-        const double q_tank = dhw ? h->hp[k].q_dhw : 0.0;
-        const double q_fh = dhw ? 0.0 : h->hp[k].q_fh;
-        double q_loss;
-        nbh_tank_derivatives(p, h->dhw_lpm[k], h->hot_fraction[k], q_tank, xd, dxd, &q_loss);
-        nbh_zone_derivatives(p, h->t_out, q_sol, h->q_int[k], h->t_set[k], q_fh, q_loss, xd, dxd);
+        dwelling_derivatives(h, p, k, dhw, x + XI(k, 0), dx + XI(k, 0));
         p_hp += hp_power(&h->hp[k], dhw);
-        q_tank_sum += q_tank;
-        q_fh_sum += q_fh;
+        q_tank_sum += dhw ? h->hp[k].q_dhw : 0.0;
+        q_fh_sum += dhw ? 0.0 : h->hp[k].q_fh;
     }
     sol = grid_for(d, p, u);
     if (sol == NULL) {
@@ -615,4 +630,5 @@ const pyctrl_model pyctrl_model_neighborhood = {
     NBH_STEP, nbh_update,
     NBH_HALF_BANDWIDTH,
     nbh_ranges, (int)(sizeof nbh_ranges / sizeof nbh_ranges[0]),
+    NBH_N, NBH_NXD, nbh_block_derivatives,
 };

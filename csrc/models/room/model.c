@@ -113,4 +113,5 @@ const pyctrl_model pyctrl_model_room = {
     0.0, NULL, /* no discrete part */
     0,         /* dense Jacobian (2 states) */
     room_ranges, (int)(sizeof room_ranges / sizeof room_ranges[0]),
+    0, 0, NULL, /* no independent blocks: CVODE over all states */
 };

@@ -40,9 +40,9 @@ SUNDIALS_LIBS = ("sundials_cvode", "sundials_sunlinsoldense", "sundials_sunlinso
                  "sundials_sunmatrixdense", "sundials_sunmatrixband", "sundials_nvecserial")
 
 #: Project headers copied flat into sources/ (the FMU's sources compile with -I sources).
-_HEADERS = ("include/pyctrl_model.h", "sim/integrator.h", "sim/ranges.h", "fmi/fmu_rules.h")
+_HEADERS = ("include/pyctrl_model.h", "sim/integrator.h", "sim/blocks.h", "sim/ranges.h", "fmi/fmu_rules.h")
 #: Sources of the FMU binary besides the models, flat in sources/.
-_GLUE = ("fmi/fmi2_cs.c", "sim/integrator.c", "sim/ranges.c")
+_GLUE = ("fmi/fmi2_cs.c", "sim/integrator.c", "sim/blocks.c", "sim/ranges.c")
 _DESCRIBER = "fmi/model_description.c"
 
 _CFLAGS = ["-std=c99", "-O2", "-fPIC", "-fvisibility=hidden", "-Wall", "-Wextra"]

@@ -351,6 +351,7 @@ def run_identity(target, settings, period, seed=0, weather=None, rtol=1e-6, samp
     warmup_days = _run.DEFAULT_WARMUP_DAYS if warmup_days is None else warmup_days
     identity = _run.run_identity(target, settings, period, seed, weather, False, rtol, sample_period, warmup_days)
     identity["plant"] = "modelica"
+    del identity["integrator"]  # omc's own solver integrates this plant
     identity["modelica_sources_sha256"] = sources_sha256()
     if stop_time is not None:
         identity["stop_time"] = float(stop_time)

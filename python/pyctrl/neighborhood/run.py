@@ -140,7 +140,8 @@ def scenario_period(period, warmup_days=DEFAULT_WARMUP_DAYS):
 
 
 def run_identity(target, settings, period, seed=0, weather=None, native=True, rtol=1e-6,
-                 sample_period=SAMPLE_PERIOD_S, warmup_days=DEFAULT_WARMUP_DAYS, pv_factor=DEFAULT_PV_FACTOR):
+                 sample_period=SAMPLE_PERIOD_S, warmup_days=DEFAULT_WARMUP_DAYS, pv_factor=DEFAULT_PV_FACTOR,
+                 integrator="auto"):
     """Everything that determines a run's result, as a JSON-serialisable dict: the case, and the
     plant as built here (the C library's and the profile generators' SHA-256, the parameters:
     :func:`.sizing.plant_identity`), so that a rebuilt plant never reuses an older result."""
@@ -152,9 +153,18 @@ def run_identity(target, settings, period, seed=0, weather=None, native=True, rt
     return {"target": controller_target(target, native), "settings": dict(settings or {}),
             "seed": int(seed), "weather": weather_id(weather), "start": p.start, "stop": p.stop,
             "warmup_days": check_warmup(warmup_days, period), "pv_factor": check_pv_factor(pv_factor),
-            "sample_period": float(sample_period), "rtol": float(rtol), "model": MODEL,
-            "scenario_format": FORMAT, "pyctrl_version": __version__,
+            "sample_period": float(sample_period), "rtol": float(rtol), "integrator": check_integrator(integrator),
+            "model": MODEL, "scenario_format": FORMAT, "pyctrl_version": __version__,
             "plant_library_sha256": plant["library_sha256"], "generators_sha256": plant["generators_sha256"]}
+
+
+def check_integrator(integrator):
+    """``integrator`` if pyctrl-sim has one by that name (:data:`pyctrl.simulate.INTEGRATORS`)."""
+    from ..simulate import INTEGRATORS
+
+    if integrator not in INTEGRATORS:
+        raise SettingsError(f"integrator must be one of {', '.join(INTEGRATORS)}, got {integrator!r}")
+    return integrator
 
 
 def check_pv_factor(pv_factor):
@@ -399,7 +409,7 @@ def identification_for(period, seed, scen_dir, weather):
 
 def run_case(target, settings, period, directory, seed=0, scenario_dir=None, weather=None,
              native=True, rtol=1e-6, sample_period=SAMPLE_PERIOD_S, identity=None,
-             warmup_days=DEFAULT_WARMUP_DAYS, pv_factor=DEFAULT_PV_FACTOR):
+             warmup_days=DEFAULT_WARMUP_DAYS, pv_factor=DEFAULT_PV_FACTOR, integrator="auto"):
     """Run ``target`` on the neighbourhood for ``period`` and write DIR; returns the metrics dict.
 
     Parameters
@@ -427,6 +437,9 @@ def run_case(target, settings, period, directory, seed=0, scenario_dir=None, wea
         ``period`` only.  The scenario spans both (:func:`scenario_period`).
     pv_factor : float
         The scenario's PV sizing factor (1.0: PV covers the yearly use, the paper's rule).
+    integrator : str
+        pyctrl-sim's integrator: "auto" (each dwelling on its own), "cvode" (CVODE over the
+        whole plant, the integrator before 2026-12) or "blocks"; part of the run's identity.
     """
     from ..simulate import simulate
     from ..weather import resolve as _resolve_weather
@@ -437,7 +450,7 @@ def run_case(target, settings, period, directory, seed=0, scenario_dir=None, wea
     warmup_days = check_warmup(warmup_days, period)
     if identity is None:
         identity = run_identity(target, settings, period, seed, weather, native, rtol, sample_period,
-                                warmup_days, pv_factor)
+                                warmup_days, pv_factor, integrator)
     key = run_key(identity)
     window = parse_period(period)
     scen_dir = ensure_scenario(scenario_period(period, warmup_days), seed, scenario_dir or out / "scenario",
@@ -461,14 +474,15 @@ def run_case(target, settings, period, directory, seed=0, scenario_dir=None, wea
               "settings": settings, "period": period, "seed": int(seed),
               "scenario": str(scen_dir.resolve()), "scenario_sha256": content_id(meta), "start_time": meta["start"],
               "window_start_time": window.start, "stop_time": meta["stop"], "warmup_days": warmup_days,
-              "sample_period": float(sample_period), "rtol": rtol, "model": MODEL}
+              "sample_period": float(sample_period), "rtol": rtol, "integrator": integrator, "model": MODEL}
     # A long run keeps the plant's sums and totals only (the metrics are the same, see
     # metrics.LONG_RUN_COLUMNS): every column of every 60 s row is 11 MB per simulated day.
     long_run = meta["stop"] - meta["start"] > LONG_RUN_DAYS * DAY_S
     record["columns"] = "long-run" if long_run else "all"
     t0 = time.perf_counter()
     result = simulate(MODEL, resolved, settings or None, period=sample_period, stop_time=meta["stop"],
-                      start_time=meta["start"], rtol=rtol, params={"scenario": str(scen_dir.resolve())},
+                      start_time=meta["start"], rtol=rtol, integrator=integrator,
+                      params={"scenario": str(scen_dir.resolve())},
                       columns=_metrics.LONG_RUN_COLUMNS if long_run else None)
     wall = time.perf_counter() - t0
     names = list(result.names)
