@@ -135,7 +135,11 @@ static int check_commands(const pyctrl_model *m, const char *controller, double 
 {
     int i;
     for (i = 0; i < m->n_commands; i++) {
-        const pyctrl_model_var *v = pyctrl_model_var_at(m, PYCTRL_INPUT, m->commands[i]);
+        const pyctrl_model_var *v;
+        if (isfinite(cy[i]) && (!has_range[i] || warned[i] || sim_range_contains(&ranges[i], cy[i]))) {
+            continue; /* the usual case, at every sample: no table search */
+        }
+        v = pyctrl_model_var_at(m, PYCTRL_INPUT, m->commands[i]);
         if (!isfinite(cy[i])) {
             sim_set_error("pyctrl-sim: controller %s at t=%.17g s set command %s = %g, which model %s cannot "
                           "take (allowed: a number in its range)",

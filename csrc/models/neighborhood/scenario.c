@@ -221,20 +221,22 @@ static int check_row(const char *path, const char *where, long shown, long r, co
     const double t_expected = sc->start + (double)r * sc->step;
     int c;
     for (c = 0; c < NBH_NCOLS; c++) {
+        /* powers, flows and gains are magnitudes; a negative one is a
+         * generator bug that would otherwise run silently */
+        const int negative = c >= C_PV && (c < C_T_SET || c >= C_Q_INT) && row[c] < 0.0;
         char name[32];
+        if (isfinite(row[c]) && !negative) {
+            continue; /* every row of a year passes here: the name only for a message */
+        }
         nbh_column_name(c, name, (int)sizeof name);
         if (!isfinite(row[c])) {
             snprintf(err, (size_t)err_cap, "%s: %s %ld, column %s is not a finite number (%g)", path, where,
                      shown, name, row[c]);
-            return -1;
-        }
-        /* powers, flows and gains are magnitudes; a negative one is a
-         * generator bug that would otherwise run silently */
-        if (c >= C_PV && (c < C_T_SET || c >= C_Q_INT) && row[c] < 0.0) {
+        } else {
             snprintf(err, (size_t)err_cap, "%s: %s %ld, column %s is negative (%g)", path, where, shown, name,
                      row[c]);
-            return -1;
         }
+        return -1;
     }
     if (fabs(row[C_TIME] - t_expected) > 1e-6 * (1.0 + fabs(t_expected))) {
         snprintf(err, (size_t)err_cap, "%s: %s %ld has time %.17g, expected %.17g (start + %ld * %g s)", path,
