@@ -1,8 +1,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """A long run of the 33-dwelling neighbourhood under the reference, in one process: how long
 the scenario takes to build, write and read, how long the simulation takes, and the process's
-peak resident memory (the goals: a year simulated in at most 60 s, at most 1 GB resident, the
-year's scenario built in at most 15 s).
+peak resident memory (the goals: a year simulated in at most 60 s including the scenario, at most 400 MB
+resident).
 
 Each phase's peak is read from ``resource.getrusage`` (ru_maxrss, the process's high-water
 mark so far), so the figure after the simulation is the peak of everything before it too.
@@ -12,7 +12,7 @@ more than 31 days keeps only the plant's sums and totals (29 columns of 60 s row
 simulated day), from which its metrics are the same as from the full table.
 
 Usage: python bench/neighborhood_year.py [--days 365] [--start 2011-01-01] [--weather FILE]
-       [--warmup-days 0] [--json OUT.json] [--scenario-only] [--csv]
+       [--warmup-days 0] [--json OUT.json] [--scenario-only] [--csv] [--integrator auto|cvode|blocks]
 """
 import argparse
 import datetime as dt
@@ -35,10 +35,14 @@ def rss_mb():
 
 
 def cpu_s():
-    """CPU time of this process so far (user + system), s: on a shared, loaded machine the
-    wall time says more about the other jobs than about this one."""
-    r = resource.getrusage(resource.RUSAGE_SELF)
-    return r.ru_utime + r.ru_stime
+    """CPU time of this process and its waited-for children so far (user + system), s: on a
+    shared, loaded machine the wall time says more about the other jobs than about this one.
+    The PV sizing runs its plant in forked helpers, hence the children."""
+    total = 0.0
+    for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN):
+        r = resource.getrusage(who)
+        total += r.ru_utime + r.ru_stime
+    return total
 
 
 def period_of(start, days):
@@ -57,6 +61,8 @@ def main(argv=None):
     ap.add_argument("--warmup-days", type=int, default=0,
                     help="warm-up before the window (default 0: a year from 1 January has no room for one)")
     ap.add_argument("--json", default=None, help="also write the figures there")
+    ap.add_argument("--integrator", default="auto", choices=("auto", "cvode", "blocks"),
+                    help="pyctrl-sim's integrator for the run (default auto: each dwelling on its own)")
     ap.add_argument("--scenario-only", action="store_true",
                     help="build and write the scenario, but do not simulate it")
     ap.add_argument("--csv", action="store_true", default=None,
@@ -95,13 +101,19 @@ def main(argv=None):
             return 0
         t0, c0 = time.perf_counter(), cpu_s()
         m = nbh_run.run_case("reference", None, window, Path(tmp) / "run", seed=0,
-                             scenario_dir=Path(tmp) / "scenario", weather=a.weather, warmup_days=a.warmup_days)
+                             scenario_dir=Path(tmp) / "scenario", weather=a.weather, warmup_days=a.warmup_days,
+                             integrator=a.integrator)
         report["run_case_wall_s"] = time.perf_counter() - t0
         report["run_case_cpu_s"] = cpu_s() - c0
         report["simulation_wall_s"] = m["wall_s"]
         run = json.loads((Path(tmp) / "run" / "run.json").read_text())
         report["result_columns"] = run.get("columns")
-        report["cvode_steps"] = run["stats"]["steps"] if run.get("stats") else None
+        stats = run.get("stats") or {}
+        report["integrator"] = stats.get("integrator")
+        report["steps"] = stats.get("steps")
+        report["rejected_steps"] = stats.get("rejected_steps")
+        report["rhs_evals"] = stats.get("rhs_evals")
+        report["events"] = stats.get("events")
         report["rss_mb_after_run"] = rss_mb()
         report["load_average_1min"] = os.getloadavg()[0]
         report["timeseries_npz_mb"] = (Path(tmp) / "run" / "timeseries.npz").stat().st_size / 1e6

@@ -155,6 +155,8 @@ static const pyctrl_model_var nbh_vars[] = {
     GOUT(O_P_PV_SUM, "P_pv_sum", "W", "PV power injected by all dwellings now")
     GOUT(O_P_USE_SUM, "P_use_sum", "W", "Heat pumps plus households of all dwellings now")
     GOUT(O_SLAB_ENERGY_KWH, "slab_energy_kwh", "kWh", "Heat in all floor-heating slabs above 0 degC (part of zone_energy_kwh)")
+    GOUT(O_DHW_UNMET_KWH, "dhw_unmet_kwh", "kWh",
+         "DHW energy the taps asked for at T_mix and did not get, since the start (the top temperature held from each instant)")
 };
 
 #define M_T_TOP(k) O_T_TOP + (k) - 1,
@@ -482,6 +484,7 @@ static int nbh_outputs(const void *data, const double *p, double t, const double
     out[O_P_PV_SUM] = pv_sum;
     out[O_P_USE_SUM] = use_sum;
     out[O_SLAB_ENERGY_KWH] = slab_energy / NBH_J_PER_KWH;
+    out[O_DHW_UNMET_KWH] = (d->e_unmet + d->unmet_w * dt) / NBH_J_PER_KWH;
     return 0;
 }
 
@@ -535,6 +538,7 @@ static int nbh_update(void *data, const double *p, double t, const double *x, co
         d->e_curt += r_curt * dt;
         d->e_load += r_load * dt;
         d->e_gain += r_gain * dt;
+        d->e_unmet += d->unmet_w * dt;
     }
     j = (long)floor((t - d->sc.start) / d->sc.step + 1e-9);
     if (j < 0) {
@@ -573,6 +577,13 @@ static int nbh_update(void *data, const double *p, double t, const double *x, co
         nbh_hp_operating_point(p, xd, next.t_out, d->fh_running[k] ? demand : 0.0, &next.hp[k]);
     }
     count_cold_draws(d, p, x, &next);
+    d->unmet_w = 0.0;
+    for (k = 0; k < NBH_N; k++) {
+        const double lack = p[P_T_MIX] - x[XI(k, XD_T_TANK)];
+        if (next.dhw_lpm[k] > 0.0 && lack > 0.0) {
+            d->unmet_w += NBH_RHO_WATER * next.dhw_lpm[k] / 60000.0 * NBH_CP_WATER * lack;
+        }
+    }
     nbh_inverters_reconnect(t, next.pv_on, d->pv_off_until);
 
     /* Trip check at the operating point just reached, then the post-trip

@@ -81,6 +81,9 @@ enum {
     O_FH_HEAT_KWH, O_ZONE_GAIN_KWH, O_ZONE_LOSS_KWH, O_ZONE_ENERGY_KWH, O_P_LOSS, O_P_HEAD, O_V_MAX_NOW,
     /* sums over the dwellings, so that a long run can keep these instead of 33 columns each */
     O_V_MIN_NOW, O_P_PV_SUM, O_P_USE_SUM, O_SLAB_ENERGY_KWH,
+    /* DHW the taps asked for at T_mix and did not get (python/pyctrl/neighborhood/metrics.py,
+     * dhw_unmet_kwh), so that a long run needs no profiles for it */
+    O_DHW_UNMET_KWH,
     NBH_NO
 };
 
@@ -161,6 +164,8 @@ typedef struct nbh_data {
     double trips, cold_draws;
     /* profile-only integrals (J), exact: their rates change only at instants */
     double e_pv, e_curt, e_load, e_gain;
+    /* DHW shortfall at T_mix: the rate (W) fixed at the last instant, and its integral (J) */
+    double unmet_w, e_unmet;
     nbh_grid *grid;
 } nbh_data;
 

@@ -107,7 +107,7 @@ ACCOUNT_OUTPUTS = ("tank_heat_kwh", "fh_heat_kwh", "zone_gain_kwh", "draw_kwh", 
 #: there for plots.
 LONG_RUN_COLUMNS = ("time", "T_out") + PLANT_TOTALS + ACCOUNT_OUTPUTS + (
     "slab_energy_kwh", "V_max", "V_min", "P_pv_sum", "P_use_sum", "P_loss", "P_head", "import_kwh", "export_kwh",
-    "self_consumption_head")
+    "self_consumption_head", "dhw_unmet_kwh")
 #: The metrics a long run cannot give (None there): the electricity per heat-pump mode needs the
 #: rows' P_hp[k] and dhw_cmd[k], which the plant has no running total of, and the per-mode COPs
 #: follow from it.  x then uses the mean COP (x_basis "corrected at the mean COP").
