@@ -3,7 +3,7 @@
 
     python bench/sweep_run_split.py --output DIR [--period winter] [--seed 0] [--weather FILE]
                                     [--strategies reference,clock_dhw,vgrid_var,mpc12,mpc24]
-                                    [--cold] [--json FILE]
+                                    [--cold] [--json FILE] [--integrator auto|cvode|blocks]
 
 Each strategy runs once as the sweep runs it (:func:`pyctrl.neighborhood.run.run_case`'s steps:
 the 4-day warm-up and the 3-day window, the same scenario and the MPC's identified model), in
@@ -93,6 +93,8 @@ def main(argv=None):
     ap.add_argument("--strategies", default="reference,clock_dhw,vgrid_var,mpc12,mpc24")
     ap.add_argument("--cold", action="store_true", help="compute the PV sizing (a fresh PYCTRL_CACHE_DIR under DIR)")
     ap.add_argument("--json", default=None, help="where to write the table (default DIR/split.json)")
+    ap.add_argument("--integrator", default="auto", choices=("auto", "cvode", "blocks"),
+                    help="pyctrl-sim's integrator of the runs (default auto: each dwelling on its own)")
     a = ap.parse_args(argv)
     out = Path(a.output).resolve()
     out.mkdir(parents=True, exist_ok=True)
@@ -110,7 +112,7 @@ def main(argv=None):
     from pyctrl.targets import resolve
 
     weather = None if a.weather in (None, "synthetic") else str(Path(a.weather).resolve())
-    report = {"period": a.period, "seed": a.seed, "weather": weather or "synthetic", "cold": a.cold,
+    report = {"integrator": a.integrator, "period": a.period, "seed": a.seed, "weather": weather or "synthetic", "cold": a.cold,
               "cores": os.cpu_count(), "load_1min_at_start": os.getloadavg()[0], "prepare": {}, "runs": {}}
     print(f"prepare (seed {a.seed}, {a.period}, {report['weather']}):", flush=True)
     tm = Timer()
@@ -149,7 +151,7 @@ def main(argv=None):
         try:
             res = t("simulate (plant + controller)", simulate, "neighborhood", resolved, settings or None,
                     period=R.SAMPLE_PERIOD_S, stop_time=meta["stop"], start_time=meta["start"], rtol=1e-6,
-                    params={"scenario": str(scen.resolve())})
+                    params={"scenario": str(scen.resolve())}, integrator=a.integrator)
         finally:
             if cls is not None:
                 cls.exchange = inner
@@ -163,6 +165,7 @@ def main(argv=None):
             _atomic.write_json(out / f"{s}_metrics.json", m)
 
         t("timeseries.npz + metrics.json", write)
+        t.rows["integrator"] = dict(res.stats or {})
         t.rows["controller exchange (thread CPU)"] = {"cpu_s": box["cpu_s"], "calls": box["calls"]}
         print(f"  {'controller exchange (thread CPU)':44s} {'':14s} {box['cpu_s']:7.2f} s CPU "
               f"({box['calls']} calls)", flush=True)

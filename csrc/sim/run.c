@@ -640,6 +640,12 @@ int pyctrl_sim_run_columns(const char *model, const char *controller, const char
         sim_set_error("pyctrl-sim: --rtol must be > 0, got %g", rtol);
         goto cleanup;
     }
+    if (run_method == SIM_METHOD_BLOCKS && m->n_blocks <= 0) {
+        sim_set_error("pyctrl-sim: --integrator blocks: model %s declares no independent blocks of states (use "
+                      "auto or cvode)",
+                      m->name);
+        goto cleanup;
+    }
     /* Samples at start + k*period for k = 0..n-1 while <= stop; the slack
      * absorbs rounding in (stop - start)/period for exact multiples. */
     n_samples_d = floor((stop_time - start_time) / period * (1.0 + 4.0 * DBL_EPSILON)) + 1.0;

@@ -84,12 +84,21 @@ def write_json(path, obj, indent=2):
 
 
 def save_npz(path, compressed=True, **arrays):
-    """``numpy.savez[_compressed](path, **arrays)``, atomically."""
+    """``numpy.savez[_compressed](path, **arrays)``, atomically; ``numpy.load`` reads it.
+
+    Compressed at zlib level 1, not numpy's 6: a run's time series is mostly floats that
+    deflate barely compresses at any level (20.2 MB against 20.0 MB for 3 days of the
+    neighbourhood), and level 1 takes 0.65 s of CPU where level 6 takes 0.91 s."""
+    import zipfile
+
     import numpy as np
 
-    save = np.savez_compressed if compressed else np.savez
+    method = zipfile.ZIP_DEFLATED if compressed else zipfile.ZIP_STORED
     with replacing(path, "wb") as f:
-        save(f, **arrays)
+        with zipfile.ZipFile(f, "w", method, compresslevel=1 if compressed else None) as zf:
+            for name, value in arrays.items():
+                with zf.open(f"{name}.npy", "w", force_zip64=True) as member:
+                    np.lib.format.write_array(member, np.asanyarray(value), allow_pickle=False)
     return Path(path)
 
 
