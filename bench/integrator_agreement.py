@@ -30,6 +30,7 @@ from pathlib import Path
 
 from pyctrl.neighborhood import agreement
 from pyctrl.neighborhood import run as nbh_run
+from pyctrl.weather import resolve as resolve_weather
 
 #: The integrators compared: name -> (pyctrl-sim integrator, rtol or None for the default).
 VARIANTS = {"blocks": ("blocks", None), "cvode": ("cvode", None), "cvode-tight": ("cvode", "tight")}
@@ -68,6 +69,28 @@ def window_of(month, days):
     return f"2011-{month:02d}-11:2011-{month:02d}-{last:02d}"
 
 
+def _cpu_since(c0):
+    c1 = resource.getrusage(resource.RUSAGE_SELF)
+    return (c1.ru_utime + c1.ru_stime) - (c0.ru_utime + c0.ru_stime)
+
+
+def _finished(d, identity):
+    """(metrics, wall_s, cpu_s) of a run this bench finished in d with this identity, else None
+    (so that an interrupted call, called again, redoes only what is missing)."""
+    try:
+        run = json.loads((d / "run.json").read_text())
+        metrics = json.loads((d / "metrics.json").read_text())
+    except (OSError, ValueError):
+        return None
+    if run.get("key") != nbh_run.run_key(identity):
+        return None
+    try:
+        times = json.loads((d / "bench_times.json").read_text())
+    except (OSError, ValueError):  # finished before this bench timed its runs: the simulation's wall only
+        times = {"wall_s": metrics.get("wall_s"), "cpu_s": None}
+    return metrics, times["wall_s"], times["cpu_s"]
+
+
 def one_window(job):
     """All variants of all strategies on one window (one process: its scenario is made once)."""
     month, period, strategies, a = job
@@ -78,15 +101,22 @@ def one_window(job):
         for variant, (integrator, rtol) in VARIANTS.items():
             rtol = a["tight_rtol"] if rtol == "tight" else 1e-6
             d = Path(a["out"]) / f"m{month:02d}" / f"{label.replace(':', '_')}-{variant}"
+            identity = nbh_run.run_identity(target, settings, period, a["seed"], resolve_weather(a["weather"]), rtol=rtol,
+                                            warmup_days=a["warmup_days"], integrator=integrator)
+            done = _finished(d, identity)
             c0 = resource.getrusage(resource.RUSAGE_SELF)
             t0 = time.perf_counter()
-            m = nbh_run.run_case(target, settings, period, d, seed=a["seed"], scenario_dir=scen,
-                                 weather=a["weather"], warmup_days=a["warmup_days"], rtol=rtol,
-                                 integrator=integrator)
-            c1 = resource.getrusage(resource.RUSAGE_SELF)
+            if done is None:
+                m = nbh_run.run_case(target, settings, period, d, seed=a["seed"], scenario_dir=scen,
+                                     weather=a["weather"], warmup_days=a["warmup_days"], rtol=rtol,
+                                     integrator=integrator, identity=identity)
+                wall, cpu = time.perf_counter() - t0, _cpu_since(c0)
+            else:  # a finished run of this very identity, from an earlier call: its own times
+                m, wall, cpu = done
             stats = json.loads((d / "run.json").read_text())["stats"]
-            runs[variant] = {"metrics": m, "dir": str(d), "wall_s": time.perf_counter() - t0,
-                             "cpu_s": (c1.ru_utime + c1.ru_stime) - (c0.ru_utime + c0.ru_stime),
+            if done is None:
+                (d / "bench_times.json").write_text(json.dumps({"wall_s": wall, "cpu_s": cpu}))
+            runs[variant] = {"metrics": m, "dir": str(d), "wall_s": wall, "cpu_s": cpu, "reused": done is not None,
                              "stats": stats, "switchings": agreement.switchings(nbh_run.load_timeseries(d))}
         out.append(compare(month, period, label, runs))
         print(json.dumps({k: out[-1][k] for k in ("month", "strategy", "worst")}), file=sys.stderr, flush=True)
@@ -129,7 +159,7 @@ def markdown(rows, a):
         def s(name):
             return f"{p[name]['matched_within_one_sample']}/{p[name]['switchings']}"
 
-        cpu = " / ".join(f"{r['runs'][v]['cpu_s']:.1f}" for v in VARIANTS)
+        cpu = " / ".join("-" if r["runs"][v]["cpu_s"] is None else f"{r['runs'][v]['cpu_s']:.1f}" for v in VARIANTS)
         lines.append(f"| {r['month']} | {r['strategy']} | {w('blocks~cvode')} | {w('blocks~tight')} | "
                      f"{w('cvode~tight')} | {s('blocks~cvode')} | {s('blocks~tight')} | {cpu} | "
                      f"{r['runs']['blocks']['energy_account_residual_kwh']:.2e} |")

@@ -161,6 +161,25 @@ def _families(rows):
     return fam
 
 
+def _integrator_counters(folder):
+    """Sums of the integrator's counters (run.json "stats") over every finished run under
+    folder: steps, rejected steps, right-hand-side evaluations, events, controller exchanges,
+    and the integrators used."""
+    total = {"runs": 0, "steps": 0, "rejected_steps": 0, "rhs_evals": 0, "events": 0, "exchanges": 0,
+             "integrators": []}
+    for path in sorted(Path(folder).glob("**/run.json")):
+        try:
+            stats = json.loads(path.read_text()).get("stats") or {}
+        except (OSError, ValueError):
+            continue
+        total["runs"] += 1
+        for k in ("steps", "rejected_steps", "rhs_evals", "events", "exchanges"):
+            total[k] += int(stats.get(k) or 0)
+        if stats.get("integrator") and stats["integrator"] not in total["integrators"]:
+            total["integrators"].append(stats["integrator"])
+    return total
+
+
 def main(argv=None):
     from pyctrl.errors import PyctrlError
     from pyctrl.neighborhood import plots, stats, sweep
@@ -244,7 +263,7 @@ def main(argv=None):
         failed = [r for r in rows if r.get("status") != "ok"]
         status = status or (1 if failed else 0)
         report["sets"][name] = {"weather": w, "runs": len(rows), "failed": len(failed), "wall_s": wall,
-                                "cpu_s": cpu, "families": _families(rows)}
+                                "cpu_s": cpu, "families": _families(rows), "integrator": _integrator_counters(folder)}
         print(f"seed_sweep: {name}: {len(rows)} runs ({len(failed)} failed) in {wall:.0f} s wall, {cpu:.0f} s CPU",
               flush=True)
         if args.docs:

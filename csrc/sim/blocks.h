@@ -12,9 +12,10 @@
  * one-step method has no history to discard: after an input change it
  * goes on with the step size it had, and each block keeps its own.  It
  * pays only while the blocks are not stiff at the scale of that step; the
- * neighbourhood's fastest time constant is about 40 s (tank buoyancy and
- * draw-off), within Dormand-Prince's stability region for the 10-60 s
- * steps its accuracy asks for.  A stiff block shows itself as a step count
+ * neighbourhood's fastest mode decays in about 40 s (buoyancy through a
+ * run of tank layers, 4 x 760 W/K on 125 kJ/K), so Dormand-Prince is
+ * stable up to about 3.3 x 40 = 135 s, beyond the one step per minute its
+ * accuracy asks for at rtol 1e-6.  A stiff block shows itself as a step count
  * at the limit below, with an error that names --integrator cvode.
  *
  * Method: Dormand-Prince 5(4) (Dormand & Prince 1980, the pair of
