@@ -10,8 +10,6 @@ import numbers
 import os
 import traceback
 
-import numpy as np
-
 from .errors import ExchangeError
 from .targets import load, parse_settings
 
@@ -25,6 +23,17 @@ def new(target, settings_text, nu, ny):
     scribble over the next call's inputs.
     """
     loaded = load(target, parse_settings(settings_text), nu, ny)
+    if getattr(loaded.instance, "numpy_inputs", True) is False:
+        # A controller that says so gets a read-only memoryview of doubles and
+        # the process never imports numpy for it (the Buildings drop-in: its
+        # first call costs what Buildings' own does).
+        import array
+
+        u_buffer = array.array("d", bytes(8 * nu))
+        u_view = memoryview(u_buffer).toreadonly()
+        return (loaded.exchange, loaded.close, u_buffer, u_view, loaded.allow_nonfinite)
+    import numpy as np
+
     u_buffer = np.zeros(nu, dtype=np.float64)
     u_view = u_buffer.view()
     u_view.flags.writeable = False
@@ -43,6 +52,8 @@ def coerce(result, ny):
     floats; this handles the rest (numpy scalars, ints, bools, generators,
     other sequences) and words the errors.
     """
+    import numpy as np
+
     if result is None:
         raise ExchangeError(f"returned None, expected {ny} numbers")
     if isinstance(result, (str, bytes)):
@@ -86,7 +97,7 @@ def nonfinite_message(y):
 
 
 _PLUMBING = tuple(os.path.join(os.path.dirname(os.path.abspath(__file__)), name)
-                  for name in ("_embed.py", "targets.py"))
+                  for name in ("_embed.py", "targets.py", os.path.join("buildings", "_adapter.py")))
 
 
 def _user_frames(tb):

@@ -1,0 +1,347 @@
+/*
+ * buildings_python.c - a drop-in for the Modelica Buildings library's
+ * libModelicaBuildingsPython_3_12 (and the obsolete _3_8), on libpyctrl.
+ *
+ * Buildings' Modelica functions (Buildings.Utilities.IO.Python_3_12.
+ * Functions.BaseClasses) call three C symbols: initPythonMemory() builds the
+ * external object, pythonExchangeValuesNoModelica() is called by the
+ * pythonWrapper.c that Buildings compiles into the model, and
+ * freePythonMemory() frees the object.  This file gives the same symbols
+ * and signatures, so a model built against it runs unchanged.
+ *
+ * The work is done through pyctrl.h alone: each object holds one pyctrl
+ * controller, the adapter pyctrl.buildings._adapter:Exchange, which imports
+ * the user's module once per object, builds the argument list Buildings
+ * builds and checks what the function returns by Buildings' rules.  Doubles
+ * and integers travel in pyctrl's input vector, the results (integers as
+ * doubles, exact for every C int) in its output vector.  Strings, and the
+ * names and sizes of the call, go in the controller's settings: when they
+ * change, which Buildings allows but models rarely do, a new controller is
+ * made that carries on with the same Python state (the adapter keys it by
+ * this object's id), and the old one is freed.
+ *
+ * What changes from Buildings' own library, on purpose: one interpreter
+ * shared with every other libpyctrl user in the process (PyCtrl blocks);
+ * Python errors reach ModelicaFormatError with their traceback; no
+ * reference is leaked or released twice; sys.path does not grow per call.
+ *
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#define _POSIX_C_SOURCE 200809L /* strdup */
+
+#include "pyctrl.h"
+
+#include <dlfcn.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Buildings' functions are C symbols of the default visibility; the project
+ * builds everything else hidden. */
+#define BUILDINGS_API __attribute__((visibility("default")))
+
+/* Set by CMake: the Python libpyctrl embeds, and the libpython soname that
+ * the Buildings package this library stands in for links. */
+#ifndef PYCTRL_PYTHON_MAJOR
+#define PYCTRL_PYTHON_MAJOR 3
+#endif
+#ifndef PYCTRL_PYTHON_MINOR
+#define PYCTRL_PYTHON_MINOR 0
+#endif
+#ifndef BUILDINGS_LIBPYTHON
+#define BUILDINGS_LIBPYTHON "libpython3.12.so.1.0"
+#endif
+
+#define ADAPTER_TARGET "pyctrl.buildings._adapter:Exchange"
+#define MESSAGE_CAP 16384
+
+typedef void (*format_error_fn)(const char *string, ...);
+
+/* The object behind Buildings' PythonObject.  Buildings' own struct is
+ * private to its library: the model only passes the pointer around. */
+typedef struct buildings_object {
+    unsigned long id;          /* the adapter's key for this object's Python state */
+    pyctrl_controller *ctl;    /* NULL until the first exchange */
+    char *settings;            /* the settings ctl was made with */
+    size_t nDblWri, nIntWri, nDblRea, nIntRea;
+    double *u, *y;             /* nDblWri + nIntWri inputs, nDblRea + nIntRea outputs */
+} buildings_object;
+
+/* Modelica tools construct external objects from one thread. */
+static unsigned long next_id = 0;
+
+BUILDINGS_API void *initPythonMemory(void)
+{
+    buildings_object *o = calloc(1, sizeof *o);
+    /* Buildings does not check malloc either; the first exchange reports NULL. */
+    if (o)
+        o->id = ++next_id;
+    return o;
+}
+
+BUILDINGS_API void freePythonMemory(void *object)
+{
+    buildings_object *o = object;
+    if (!o)
+        return;
+    /* Freeing the last controller of this id drops its Python state too. */
+    pyctrl_free(o->ctl);
+    free(o->settings);
+    free(o->u);
+    free(o->y);
+    free(o);
+}
+
+/* ---- settings as JSON text ------------------------------------------------ */
+
+typedef struct text {
+    char *s;
+    size_t len, cap;
+    int failed;
+} text;
+
+static void put(text *t, const char *s, size_t n)
+{
+    if (t->failed)
+        return;
+    if (t->len + n + 1 > t->cap) {
+        size_t cap = t->cap ? t->cap : 256;
+        char *grown;
+        while (t->len + n + 1 > cap)
+            cap *= 2;
+        grown = realloc(t->s, cap);
+        if (!grown) {
+            t->failed = 1;
+            return;
+        }
+        t->s = grown;
+        t->cap = cap;
+    }
+    memcpy(t->s + t->len, s, n);
+    t->len += n;
+    t->s[t->len] = '\0';
+}
+
+static void put_str(text *t, const char *s) { put(t, s, strlen(s)); }
+
+/* A JSON string.  Bytes >= 0x80 go through as they are: Modelica strings are
+ * UTF-8, and the adapter reports text that is not, as Buildings would fail
+ * to convert it too. */
+static void put_json_string(text *t, const char *s)
+{
+    char esc[8];
+    put(t, "\"", 1);
+    for (; s && *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\') {
+            esc[0] = '\\';
+            esc[1] = (char)c;
+            put(t, esc, 2);
+        } else if (c < 0x20) {
+            snprintf(esc, sizeof esc, "\\u%04x", c);
+            put_str(t, esc);
+        } else {
+            put(t, s, 1);
+        }
+    }
+    put(t, "\"", 1);
+}
+
+static void put_size(text *t, const char *key, size_t n)
+{
+    char num[64];
+    snprintf(num, sizeof num, ",\"%s\":%lu", key, (unsigned long)n);
+    put_str(t, num);
+}
+
+/* Everything that fixes a controller: the adapter compares nothing itself,
+ * a different text here means a new controller. */
+static char *settings_text(const buildings_object *o, const char *moduleName, const char *functionName,
+                           const char *pythonPath, size_t nDblWri, size_t nDblRea, size_t nIntWri,
+                           size_t nIntRea, const char **strValWri, size_t nStrWri, int passPythonObject)
+{
+    text t = {NULL, 0, 0, 0};
+    char num[64];
+    size_t i;
+    snprintf(num, sizeof num, "{\"id\":%lu", o->id);
+    put_str(&t, num);
+    put_str(&t, ",\"module\":");
+    put_json_string(&t, moduleName);
+    put_str(&t, ",\"function\":");
+    put_json_string(&t, functionName);
+    put_str(&t, ",\"python_path\":");
+    put_json_string(&t, pythonPath);
+    put_size(&t, "n_dbl_wri", nDblWri);
+    put_size(&t, "n_dbl_rea", nDblRea);
+    put_size(&t, "n_int_wri", nIntWri);
+    put_size(&t, "n_int_rea", nIntRea);
+    put_str(&t, ",\"strings\":[");
+    for (i = 0; i < nStrWri; i++) {
+        if (i)
+            put(&t, ",", 1);
+        put_json_string(&t, strValWri ? strValWri[i] : "");
+    }
+    put_str(&t, passPythonObject > 0 ? "],\"pass_object\":true" : "],\"pass_object\":false");
+    /* Buildings passes NaN and Inf through; pyctrl refuses them by default. */
+    put_str(&t, ",\"pyctrl_allow_nonfinite\":true}");
+    if (t.failed) {
+        free(t.s);
+        return NULL;
+    }
+    return t.s;
+}
+
+/* ---- the call ------------------------------------------------------------- */
+
+/* libpyctrl's message starts with "pyctrl: controller '<target>' at t=0 s: "
+ * and a time Buildings has no notion of; the rest is the adapter's text or
+ * "exchange raised <the Python error with its traceback>". */
+static const char *python_part(const char *msg)
+{
+    const char *raised = strstr(msg, ": exchange raised ");
+    const char *cut;
+    if (raised)
+        return raised + strlen(": exchange raised ");
+    cut = strstr(msg, "' (nu=");
+    if (cut && (cut = strstr(cut, "): ")) != NULL)
+        return cut + 3;
+    return msg;
+}
+
+/* Both libpython3.12 (linked into the executable before the drop-in was
+ * installed) and libpyctrl's Python in one process corrupt each other. */
+static int foreign_python_loaded(void)
+{
+    void *h;
+    char mine[64];
+    snprintf(mine, sizeof mine, "libpython%d.%d.so.1.0", PYCTRL_PYTHON_MAJOR, PYCTRL_PYTHON_MINOR);
+    if (strcmp(mine, BUILDINGS_LIBPYTHON) == 0)
+        return 0;
+    h = dlopen(BUILDINGS_LIBPYTHON, RTLD_LAZY | RTLD_NOLOAD);
+    if (!h)
+        return 0;
+    dlclose(h);
+    return 1;
+}
+
+static int grow(double **p, size_t n)
+{
+    double *q = realloc(*p, sizeof(double) * (n ? n : 1));
+    if (!q)
+        return -1;
+    *p = q;
+    return 0;
+}
+
+/* (Re)make the controller when the call's settings differ from its own. */
+static int bind(buildings_object *o, char *settings, size_t nDblWri, size_t nIntWri, size_t nDblRea,
+                size_t nIntRea, char *msg, size_t cap)
+{
+    pyctrl_controller *made;
+    size_t nu = nDblWri + nIntWri, ny = nDblRea + nIntRea;
+    if (o->ctl && strcmp(o->settings, settings) == 0) {
+        free(settings);
+        return 0;
+    }
+    if (nu > 1000000 || ny > 1000000) {
+        snprintf(msg, cap, "%lu values to write and %lu to read is more than libpyctrl takes",
+                 (unsigned long)nu, (unsigned long)ny);
+        free(settings);
+        return -1;
+    }
+    if (grow(&o->u, nu) || grow(&o->y, ny)) {
+        snprintf(msg, cap, "out of memory");
+        free(settings);
+        return -1;
+    }
+    /* Made before the old one is freed, so that the Python state of this id
+     * is never without an owner. */
+    made = pyctrl_new(ADAPTER_TARGET, settings, (int)nu, (int)ny);
+    if (!made) {
+        snprintf(msg, cap, "%s", python_part(pyctrl_last_error()));
+        free(settings);
+        return -1;
+    }
+    pyctrl_free(o->ctl);
+    free(o->settings);
+    o->ctl = made;
+    o->settings = settings;
+    o->nDblWri = nDblWri;
+    o->nIntWri = nIntWri;
+    o->nDblRea = nDblRea;
+    o->nIntRea = nIntRea;
+    return 0;
+}
+
+static void fail(format_error_fn error, const char *moduleName, const char *functionName, const char *what)
+{
+    /* ModelicaFormatError does not return in a Modelica tool; a test host's
+     * may, so every caller returns right after. */
+    error("Python function \"%s\" of module \"%s\" (Buildings drop-in on pyctrl): %s",
+          functionName ? functionName : "(null)", moduleName ? moduleName : "(null)", what);
+}
+
+BUILDINGS_API void pythonExchangeValuesNoModelica(const char *moduleName, const char *functionName,
+                                                  const char *pythonPath, const double *dblValWri,
+                                                  size_t nDblWri, double *dblValRea, size_t nDblRea,
+                                                  const int *intValWri, size_t nIntWri, int *intValRea,
+                                                  size_t nIntRea, const char **strValWri, size_t nStrWri,
+                                                  void (*ModelicaFormatError)(const char *string, ...),
+                                                  void *memory, int passPythonObject)
+{
+    buildings_object *o = memory;
+    char msg[MESSAGE_CAP];
+    char *settings;
+    size_t i, nRet;
+
+    if (!o) {
+        fail(ModelicaFormatError, moduleName, functionName, "the Python object is NULL (out of memory?)");
+        return;
+    }
+    if (!pythonPath) {
+        /* Buildings' own rule: its Modelica function always passes one. */
+        fail(ModelicaFormatError, moduleName, functionName, "PYTHONPATH is not set and is needed");
+        return;
+    }
+    if (!o->ctl && foreign_python_loaded()) {
+        snprintf(msg, sizeof msg,
+                 "this executable also loaded %s, which it was linked against before the pyctrl drop-in was "
+                 "installed; two Pythons cannot share a process. Rebuild the model (its executable) so that "
+                 "it links the drop-in",
+                 BUILDINGS_LIBPYTHON);
+        fail(ModelicaFormatError, moduleName, functionName, msg);
+        return;
+    }
+    settings = settings_text(o, moduleName, functionName, pythonPath, nDblWri, nDblRea, nIntWri, nIntRea,
+                             strValWri, nStrWri, passPythonObject);
+    if (!settings) {
+        fail(ModelicaFormatError, moduleName, functionName, "out of memory");
+        return;
+    }
+    if (bind(o, settings, nDblWri, nIntWri, nDblRea, nIntRea, msg, sizeof msg) != 0) {
+        fail(ModelicaFormatError, moduleName, functionName, msg);
+        return;
+    }
+    for (i = 0; i < nDblWri; i++)
+        o->u[i] = dblValWri[i];
+    for (i = 0; i < nIntWri; i++)
+        o->u[nDblWri + i] = (double)intValWri[i];
+    if (pyctrl_exchange(o->ctl, 0.0, o->u, (int)(nDblWri + nIntWri), o->y, (int)(nDblRea + nIntRea)) != 0) {
+        snprintf(msg, sizeof msg, "%s", python_part(pyctrl_last_error()));
+        fail(ModelicaFormatError, moduleName, functionName, msg);
+        return;
+    }
+    for (i = 0; i < nDblRea; i++)
+        dblValRea[i] = o->y[i];
+    /* The adapter checked that each is an integer within C int range. */
+    for (i = 0; i < nIntRea; i++)
+        intValRea[i] = (int)o->y[nDblRea + i];
+    /* Modelica has no empty arrays: the Modelica function declares one
+     * element where Buildings reads none, and Buildings zeroes it whenever
+     * the function returns anything. */
+    nRet = (nDblRea > 0) + (nIntRea > 0) + (passPythonObject > 0);
+    if (nRet > 0 && nDblRea == 0 && dblValRea)
+        dblValRea[0] = 0;
+    if (nRet > 0 && nIntRea == 0 && intValRea)
+        intValRea[0] = 0;
+}
