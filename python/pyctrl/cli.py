@@ -39,6 +39,7 @@ COMMANDS = [
     "pyctrl.neighborhood.cli:COMMAND",
     "pyctrl.fmu.cli:COMMAND",
     "pyctrl.bench.cli:COMMAND",
+    "pyctrl.buildings.cli:COMMAND",
 ]
 
 
