@@ -277,11 +277,10 @@ package PyCtrlBuildingsTests "Models for tests/test_buildings_omc.py"
     Buildings.Utilities.IO.Python_3_12.Real_Real pyt(moduleName="pyctrl_fixtures.buildings_funcs",
       functionName="twice", nDblWri=1, nDblRea=1, samplePeriod=10);
     PyCtrl.Blocks.SampledController con(target="hysteresis", settings="{\\"low\\": 20, \\"high\\": 21}",
-      nu=1, ny=1, samplePeriod=10);
+      nu=1, ny=1, samplePeriod=10, u={ramp.y});
     Modelica.Blocks.Sources.Ramp ramp(height=4, duration=100, offset=19);
   equation
     connect(ramp.y, pyt.uR[1]);
-    connect(ramp.y, con.u[1]);
     annotation(experiment(StopTime=100));
   end Mixed;
 
