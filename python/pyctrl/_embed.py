@@ -8,7 +8,6 @@ read y out) is C, in csrc/lib/pyctrl.c.
 import math
 import numbers
 import os
-import traceback
 
 from .errors import ExchangeError
 from .targets import load, parse_settings
@@ -102,6 +101,8 @@ _PLUMBING = tuple(os.path.join(os.path.dirname(os.path.abspath(__file__)), name)
 
 def _user_frames(tb):
     """The traceback without the frames of pyctrl's own plumbing."""
+    import traceback  # here, not at the top: a simulation's start-up does not pay for it
+
     return [f for f in traceback.extract_tb(tb) if not f.filename.startswith(_PLUMBING)]
 
 
@@ -112,6 +113,8 @@ def format_exception(exc):
     dropped; an error pyctrl raised itself (a bad target, bad settings, a
     wrong output count) then reads as one line.
     """
+    import traceback
+
     parts = []
     seen = set()
     while exc is not None and id(exc) not in seen:

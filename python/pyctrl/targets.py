@@ -8,7 +8,6 @@ registered by another package under the entry-point group
 per-call path never comes back here.
 """
 import importlib
-import inspect
 import json
 
 from .errors import SettingsError, TargetError
@@ -146,7 +145,8 @@ def load(target, settings, nu, ny):
             raise SettingsError(f"setting {key!r} must be true or false, got {value!r}")
         allow_nonfinite = value
     obj = resolve(target)
-    if inspect.isclass(obj):
+    # inspect.isclass, without importing inspect: this runs at a simulation's start.
+    if isinstance(obj, type):
         instance = obj(**settings)
         exchange = getattr(instance, "exchange", None)
         if not callable(exchange):

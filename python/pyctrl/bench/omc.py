@@ -52,6 +52,9 @@ from .. import _omc
 BUILDINGS_ENV = "PYCTRL_BUILDINGS_LIBRARY"
 BUILDINGS_PYTHON_ENV = "PYCTRL_BUILDINGS_PYTHON"
 METHOD_NAMES = ("omc_native", "omc_pyctrl", "omc_buildings")
+#: Not in the default set: omc_buildings' model run through pyctrl's Buildings drop-in
+#: (pyctrl.buildings), installed into a HOME of the benchmark's own (issue 21).
+DROPIN = "omc_dropin"
 #: The Python module and function that Buildings calls (this folder goes on its PYTHONPATH).
 BUILDINGS_MODULE = "buildings_hysteresis"
 BUILDINGS_FUNCTION = "hysteresis"
@@ -228,13 +231,13 @@ def package_text(model: str, method: str, weather: Optional[str]) -> str:
 
         con = (f"redeclare PyCtrl.Blocks.SampledController con({size}, target={_mo_string(PYTHON_TARGET)}, "
                f"settings={_mo_string(SETTINGS_JSON)})")
-    elif method == "omc_buildings":
+    elif method in ("omc_buildings", DROPIN):
         con = f"redeclare PyCtrlBench.BuildingsPython con({size})"
     else:
         raise ValueError(method)
     mods = ([f"weatherFile={_mo_string(weather)}"] if m.weather and weather else []) + [con]
     block = _BUILDINGS_BLOCK % {"module": BUILDINGS_MODULE, "function": BUILDINGS_FUNCTION} \
-        if method == "omc_buildings" else ""
+        if method in ("omc_buildings", DROPIN) else ""
     return (f'package PyCtrlBench "Written by pyctrl bench coupling"\n{block}'
             f"  model {model}_{method}\n    extends {m.cls}({', '.join(mods)});\n"
             f"  end {model}_{method};\nend PyCtrlBench;\n")
@@ -270,6 +273,21 @@ def compile_model(model: str, method: str, folder: Path, weather: Optional[str],
         env["LD_LIBRARY_PATH"] = str(libdir) + (os.pathsep + env["LD_LIBRARY_PATH"]
                                                 if env.get("LD_LIBRARY_PATH") else "")
         # Buildings puts PYTHONPATH on its isolated interpreter's sys.path: the module is in this folder.
+        here = str(Path(__file__).resolve().parent)
+        env["PYTHONPATH"] = here + os.pathsep + env.get("PYTHONPATH", "")
+    if method == DROPIN:
+        from ..buildings import InstallError
+        from ..buildings import install as install_dropin
+
+        package = buildings_package()
+        loads.append(f"loadFile({_mo_string(str(package))}); getErrorString();")
+        # omc links and runs with $HOME/.openmodelica/binaries/Buildings ahead of Buildings' folders.
+        home = Path(folder).resolve().parent / f"{Path(folder).name}_home"
+        try:
+            install_dropin(folder=home / ".openmodelica" / "binaries" / "Buildings", versions=("Python_3_12",))
+        except InstallError as e:
+            raise Unavailable(f"the Buildings drop-in: {e}") from None
+        env["HOME"] = str(home)
         here = str(Path(__file__).resolve().parent)
         env["PYTHONPATH"] = here + os.pathsep + env.get("PYTHONPATH", "")
     m = MODELS[model]

@@ -12,5 +12,14 @@ rebuilt.  See docs/buildings.md.
 The adapter module is what a simulation imports; this module is for the
 command line (``pyctrl buildings install | uninstall | status``).
 """
-from ._install import (InstallError, VERSIONS, default_destination, install, status,  # noqa: F401
-                       uninstall)
+_PUBLIC = ("InstallError", "VERSIONS", "default_destination", "install", "status", "uninstall")
+__all__ = list(_PUBLIC)
+
+
+def __getattr__(name):
+    # Loaded on first use: a simulation imports the adapter, which must not pay for pathlib and shutil.
+    if name in _PUBLIC:
+        from . import _install
+
+        return getattr(_install, name)
+    raise AttributeError(f"module 'pyctrl.buildings' has no attribute {name!r}")

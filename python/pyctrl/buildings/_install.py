@@ -108,11 +108,11 @@ def _is_ours(path):
         return False
 
 
-def install(buildings=None, versions=tuple(VERSIONS)):
-    """Install the drop-in; returns the list of files written."""
+def install(buildings=None, versions=tuple(VERSIONS), folder=None):
+    """Install the drop-in; returns the list of files written.  ``folder`` overrides the destination."""
     from .. import _paths
 
-    dest = destination(buildings)
+    dest = Path(folder) if folder is not None else destination(buildings)
     try:
         libpyctrl = _paths.libpyctrl_path()
     except FileNotFoundError as e:
