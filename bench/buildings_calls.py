@@ -11,8 +11,10 @@ $PYCTRL_BUILDINGS_PYTHON (give a copy of Buildings of its own, not one other run
 The model is PyCtrl.Examples.HysteresisRoom at a 60 s step (pyctrl.bench.omc), under four controllers:
 omc_native (the hysteresis in Modelica: the baseline), omc_pyctrl (PyCtrl.Blocks.SampledController),
 omc_buildings (the same law in Python through Buildings.Utilities.IO.Python_3_12 and Buildings' own
-library) and omc_dropin (the same model and Python, through pyctrl's drop-in).  Each executable is built
-once; then, in one run:
+library), omc_dropin (the same model and Python, through pyctrl's drop-in) and omc_buildings_nopython
+(the same Modelica block over bench/buildings_null.c, the law in C: what Buildings' Modelica side costs
+without Python, so that "Python cost" = a method less this one).  Each executable is built once; then,
+in one run:
 
 - start-up: a 2-call run of each, three times; start-up = the median of (init + loop) less omc_native's
   (Buildings and the drop-in start Python at their first call, PyCtrl at initialisation);
@@ -29,11 +31,12 @@ import argparse
 import json
 import os
 import statistics
+import subprocess
 import sys
 import time
 from pathlib import Path
 
-METHODS = ("omc_native", "omc_pyctrl", "omc_buildings", "omc_dropin")
+METHODS = ("omc_native", "omc_pyctrl", "omc_buildings", "omc_dropin", "omc_buildings_nopython")
 STEP = 60.0
 
 
@@ -66,7 +69,21 @@ def main(argv=None):
         if not lib.is_file():
             print(f"building Buildings' own library: {omc.build_buildings_library(package)}", file=sys.stderr)
     log = lambda t: print(t, file=sys.stderr, flush=True)  # noqa: E731
-    exes = {m: omc.compile_model("room", m, out / "omc" / f"room_{m}", None, 1e-6, log=log) for m in methods}
+    exes = {}
+    for m in methods:
+        if m == "omc_buildings_nopython":
+            home = out / "nopython_home"
+            dest = home / ".openmodelica" / "binaries" / "Buildings"
+            dest.mkdir(parents=True, exist_ok=True)
+            src = Path(__file__).resolve().parent / "buildings_null.c"
+            subprocess.run([os.environ.get("CC", "cc"), "-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Werror",
+                            "-o", str(dest / omc.BUILDINGS_LIB), str(src)], check=True)
+            # -lpython3.12 must resolve to something: a linker script with nothing in it that is needed.
+            (dest / "libpython3.12.so").write_text("INPUT(AS_NEEDED(-lc))\n")
+            exes[m] = omc.compile_model("room", omc.DROPIN, out / "omc" / f"room_{m}", None, 1e-6, log=log,
+                                        buildings_home=home)
+        else:
+            exes[m] = omc.compile_model("room", m, out / "omc" / f"room_{m}", None, 1e-6, log=log)
     report_path = out / "buildings_calls.json"
     report = {"model": "PyCtrl.Examples.HysteresisRoom", "step_s": STEP, "calls": calls, "methods": methods,
               "started": time.strftime("%Y-%m-%d %H:%M:%S %Z"), "runs": [], "loadavg": []}
@@ -125,7 +142,13 @@ def summarise(report):
             if prev is not None:
                 slope = ((med(m, n, "cpu_s") - med(m, prev, "cpu_s"))
                          - (med("omc_native", n, "cpu_s") - med("omc_native", prev, "cpu_s"))) / (n - prev) * 1e6
+            python = None
+            if "omc_buildings_nopython" in report["methods"] and m in ("omc_buildings", "omc_dropin") \
+                    and med("omc_buildings_nopython", n, "loop_s") is not None:
+                startup_np = busy("omc_buildings_nopython", 2) - busy("omc_native", 2)
+                python = ((busy(m, n) - startup) - (busy("omc_buildings_nopython", n) - startup_np)) / n * 1e6
             rows.append({"method": m, "calls": n, "startup_s": startup, "busy_s": busy(m, n),
+                         "python_us_per_call": python,
                          "us_per_call": per_call, "cpu_slope_us": slope, "cpu_slope_from": prev,
                          "max_rss_mb": med(m, n, "max_rss_mb"), "wall_s": med(m, n, "wall_s")})
             prev = n
@@ -134,12 +157,14 @@ def summarise(report):
 
 def format_table(rows):
     lines = ["| calls | method | start-up (s) | init + loop (s) | µs per call over omc_native, start-up apart | "
-             "CPU slope (µs per call over omc_native) | max RSS (MB) |", "|---|---|---|---|---|---|---|"]
+             "Python µs per call (over omc_buildings_nopython) | CPU slope (µs per call over omc_native) | "
+             "max RSS (MB) |", "|---|---|---|---|---|---|---|---|"]
     for r in sorted(rows, key=lambda r: (r["calls"], METHODS.index(r["method"]))):
         slope = "-" if r["cpu_slope_us"] is None else f"{r['cpu_slope_us']:.2f} ({r['cpu_slope_from']:,}→{r['calls']:,})"
         rss = "-" if r["max_rss_mb"] is None else f"{r['max_rss_mb']:.1f}"
+        py = "-" if r.get("python_us_per_call") is None else f"{r['python_us_per_call']:.2f}"
         lines.append(f"| {r['calls']:,} | {r['method']} | {r['startup_s']:.3f} | {r['busy_s']:.3f} | "
-                     f"{r['us_per_call']:.2f} | {slope} | {rss} |")
+                     f"{r['us_per_call']:.2f} | {py} | {slope} | {rss} |")
     return "\n".join(lines)
 
 

@@ -15,7 +15,7 @@
  * builds and checks what the function returns by Buildings' rules.  Doubles
  * and integers travel in pyctrl's input vector, the results (integers as
  * doubles, exact for every C int) in its output vector.  Strings, and the
- * names and sizes of the call, go in the controller's settings: when they
+ * names and sizes of the call, go in the controller's target name: when they
  * change, which Buildings allows but models rarely do, a new controller is
  * made that carries on with the same Python state (the adapter keys it by
  * this object's id), and the old one is freed.
@@ -62,7 +62,7 @@ typedef void (*format_error_fn)(const char *string, ...);
 typedef struct buildings_object {
     unsigned long id;          /* the adapter's key for this object's Python state */
     pyctrl_controller *ctl;    /* NULL until the first exchange */
-    char *settings;            /* the settings ctl was made with */
+    char *target;              /* the target ctl was made with */
     size_t nDblWri, nIntWri, nDblRea, nIntRea;
     double *u, *y;             /* nDblWri + nIntWri inputs, nDblRea + nIntRea outputs */
 } buildings_object;
@@ -86,28 +86,35 @@ BUILDINGS_API void freePythonMemory(void *object)
         return;
     /* Freeing the last controller of this id drops its Python state too. */
     pyctrl_free(o->ctl);
-    free(o->settings);
+    free(o->target);
     free(o->u);
     free(o->y);
     free(o);
 }
 
-/* ---- settings as JSON text ------------------------------------------------ */
+/* ---- the controller's target ------------------------------------------------ */
 
+/* Everything that fixes a controller goes into its target name,
+ * "pyctrl.buildings._adapter:Exchange_<hex>", the hex being the fields
+ * below separated by NUL bytes (which no C string holds).  Not JSON
+ * settings: parsing JSON imports the json and re modules, a third of the
+ * first call's cost.  A different text here means a new controller. */
 typedef struct text {
     char *s;
     size_t len, cap;
     int failed;
 } text;
 
-static void put(text *t, const char *s, size_t n)
+static void put_hex(text *t, const char *s, size_t n)
 {
+    static const char digits[] = "0123456789abcdef";
+    size_t i;
     if (t->failed)
         return;
-    if (t->len + n + 1 > t->cap) {
+    if (t->len + 2 * n + 1 > t->cap) {
         size_t cap = t->cap ? t->cap : 256;
         char *grown;
-        while (t->len + n + 1 > cap)
+        while (t->len + 2 * n + 1 > cap)
             cap *= 2;
         grown = realloc(t->s, cap);
         if (!grown) {
@@ -117,73 +124,52 @@ static void put(text *t, const char *s, size_t n)
         t->s = grown;
         t->cap = cap;
     }
-    memcpy(t->s + t->len, s, n);
-    t->len += n;
+    for (i = 0; i < n; i++) {
+        unsigned char c = (unsigned char)s[i];
+        t->s[t->len++] = digits[c >> 4];
+        t->s[t->len++] = digits[c & 15];
+    }
     t->s[t->len] = '\0';
 }
 
-static void put_str(text *t, const char *s) { put(t, s, strlen(s)); }
-
-/* A JSON string.  Bytes >= 0x80 go through as they are: Modelica strings are
- * UTF-8, and the adapter reports text that is not, as Buildings would fail
- * to convert it too. */
-static void put_json_string(text *t, const char *s)
+/* One field, and the NUL that ends it. */
+static void put_field(text *t, const char *s)
 {
-    char esc[8];
-    put(t, "\"", 1);
-    for (; s && *s; s++) {
-        unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\') {
-            esc[0] = '\\';
-            esc[1] = (char)c;
-            put(t, esc, 2);
-        } else if (c < 0x20) {
-            snprintf(esc, sizeof esc, "\\u%04x", c);
-            put_str(t, esc);
-        } else {
-            put(t, s, 1);
-        }
-    }
-    put(t, "\"", 1);
+    s = s ? s : "";
+    put_hex(t, s, strlen(s) + 1);
 }
 
-static void put_size(text *t, const char *key, size_t n)
+static void put_number(text *t, size_t n)
 {
-    char num[64];
-    snprintf(num, sizeof num, ",\"%s\":%lu", key, (unsigned long)n);
-    put_str(t, num);
+    char num[32];
+    snprintf(num, sizeof num, "%lu", (unsigned long)n);
+    put_field(t, num);
 }
 
-/* Everything that fixes a controller: the adapter compares nothing itself,
- * a different text here means a new controller. */
-static char *settings_text(const buildings_object *o, const char *moduleName, const char *functionName,
-                           const char *pythonPath, size_t nDblWri, size_t nDblRea, size_t nIntWri,
-                           size_t nIntRea, const char **strValWri, size_t nStrWri, int passPythonObject)
+static char *target_text(const buildings_object *o, const char *moduleName, const char *functionName,
+                         const char *pythonPath, size_t nDblWri, size_t nDblRea, size_t nIntWri,
+                         size_t nIntRea, const char **strValWri, size_t nStrWri, int passPythonObject)
 {
+    static const char prefix[] = ADAPTER_TARGET "_";
     text t = {NULL, 0, 0, 0};
-    char num[64];
     size_t i;
-    snprintf(num, sizeof num, "{\"id\":%lu", o->id);
-    put_str(&t, num);
-    put_str(&t, ",\"module\":");
-    put_json_string(&t, moduleName);
-    put_str(&t, ",\"function\":");
-    put_json_string(&t, functionName);
-    put_str(&t, ",\"python_path\":");
-    put_json_string(&t, pythonPath);
-    put_size(&t, "n_dbl_wri", nDblWri);
-    put_size(&t, "n_dbl_rea", nDblRea);
-    put_size(&t, "n_int_wri", nIntWri);
-    put_size(&t, "n_int_rea", nIntRea);
-    put_str(&t, ",\"strings\":[");
-    for (i = 0; i < nStrWri; i++) {
-        if (i)
-            put(&t, ",", 1);
-        put_json_string(&t, strValWri ? strValWri[i] : "");
-    }
-    put_str(&t, passPythonObject > 0 ? "],\"pass_object\":true" : "],\"pass_object\":false");
-    /* Buildings passes NaN and Inf through; pyctrl refuses them by default. */
-    put_str(&t, ",\"pyctrl_allow_nonfinite\":true}");
+    t.s = malloc(sizeof prefix);
+    if (!t.s)
+        return NULL;
+    memcpy(t.s, prefix, sizeof prefix);
+    t.len = sizeof prefix - 1;
+    t.cap = sizeof prefix;
+    put_number(&t, o->id);
+    put_field(&t, moduleName);
+    put_field(&t, functionName);
+    put_field(&t, pythonPath);
+    put_number(&t, nDblWri);
+    put_number(&t, nDblRea);
+    put_number(&t, nIntWri);
+    put_number(&t, nIntRea);
+    put_number(&t, passPythonObject > 0);
+    for (i = 0; i < nStrWri; i++)
+        put_field(&t, strValWri ? strValWri[i] : "");
     if (t.failed) {
         free(t.s);
         return NULL;
@@ -233,39 +219,39 @@ static int grow(double **p, size_t n)
     return 0;
 }
 
-/* (Re)make the controller when the call's settings differ from its own. */
-static int bind(buildings_object *o, char *settings, size_t nDblWri, size_t nIntWri, size_t nDblRea,
+/* (Re)make the controller when the call's target differs from its own. */
+static int bind(buildings_object *o, char *target, size_t nDblWri, size_t nIntWri, size_t nDblRea,
                 size_t nIntRea, char *msg, size_t cap)
 {
     pyctrl_controller *made;
     size_t nu = nDblWri + nIntWri, ny = nDblRea + nIntRea;
-    if (o->ctl && strcmp(o->settings, settings) == 0) {
-        free(settings);
+    if (o->ctl && strcmp(o->target, target) == 0) {
+        free(target);
         return 0;
     }
     if (nu > 1000000 || ny > 1000000) {
         snprintf(msg, cap, "%lu values to write and %lu to read is more than libpyctrl takes",
                  (unsigned long)nu, (unsigned long)ny);
-        free(settings);
+        free(target);
         return -1;
     }
     if (grow(&o->u, nu) || grow(&o->y, ny)) {
         snprintf(msg, cap, "out of memory");
-        free(settings);
+        free(target);
         return -1;
     }
     /* Made before the old one is freed, so that the Python state of this id
      * is never without an owner. */
-    made = pyctrl_new(ADAPTER_TARGET, settings, (int)nu, (int)ny);
+    made = pyctrl_new(target, NULL, (int)nu, (int)ny);
     if (!made) {
         snprintf(msg, cap, "%s", python_part(pyctrl_last_error()));
-        free(settings);
+        free(target);
         return -1;
     }
     pyctrl_free(o->ctl);
-    free(o->settings);
+    free(o->target);
     o->ctl = made;
-    o->settings = settings;
+    o->target = target;
     o->nDblWri = nDblWri;
     o->nIntWri = nIntWri;
     o->nDblRea = nDblRea;
@@ -291,7 +277,7 @@ BUILDINGS_API void pythonExchangeValuesNoModelica(const char *moduleName, const 
 {
     buildings_object *o = memory;
     char msg[MESSAGE_CAP];
-    char *settings;
+    char *target;
     size_t i, nRet;
 
     if (!o) {
@@ -312,13 +298,13 @@ BUILDINGS_API void pythonExchangeValuesNoModelica(const char *moduleName, const 
         fail(ModelicaFormatError, moduleName, functionName, msg);
         return;
     }
-    settings = settings_text(o, moduleName, functionName, pythonPath, nDblWri, nDblRea, nIntWri, nIntRea,
-                             strValWri, nStrWri, passPythonObject);
-    if (!settings) {
+    target = target_text(o, moduleName, functionName, pythonPath, nDblWri, nDblRea, nIntWri, nIntRea, strValWri,
+                         nStrWri, passPythonObject);
+    if (!target) {
         fail(ModelicaFormatError, moduleName, functionName, "out of memory");
         return;
     }
-    if (bind(o, settings, nDblWri, nIntWri, nDblRea, nIntRea, msg, sizeof msg) != 0) {
+    if (bind(o, target, nDblWri, nIntWri, nDblRea, nIntRea, msg, sizeof msg) != 0) {
         fail(ModelicaFormatError, moduleName, functionName, msg);
         return;
     }

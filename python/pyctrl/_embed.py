@@ -26,10 +26,8 @@ def new(target, settings_text, nu, ny):
         # A controller that says so gets a read-only memoryview of doubles and
         # the process never imports numpy for it (the Buildings drop-in: its
         # first call costs what Buildings' own does).
-        import array
-
-        u_buffer = array.array("d", bytes(8 * nu))
-        u_view = memoryview(u_buffer).toreadonly()
+        u_buffer = bytearray(8 * nu)  # a builtin: no extension module to load either
+        u_view = memoryview(u_buffer).cast("d").toreadonly()
         return (loaded.exchange, loaded.close, u_buffer, u_view, loaded.allow_nonfinite)
     import numpy as np
 

@@ -8,7 +8,6 @@ registered by another package under the entry-point group
 per-call path never comes back here.
 """
 import importlib
-import json
 
 from .errors import SettingsError, TargetError
 
@@ -34,6 +33,8 @@ def parse_settings(text):
     """Parse JSON settings text into a dict; ``None``, ``""`` and ``"{}"`` mean none."""
     if text is None or not text.strip():
         return {}
+    import json  # here: json imports re, and a controller without settings need not pay for it
+
     try:
         value = json.loads(text)
     except json.JSONDecodeError as e:

@@ -255,8 +255,12 @@ class Executable:
 
 
 def compile_model(model: str, method: str, folder: Path, weather: Optional[str], rtol: float,
-                  log=None) -> Executable:
-    """buildModel() the wrapper of ``model`` under ``method`` in ``folder``; :class:`Unavailable` if it cannot."""
+                  log=None, buildings_home: Optional[Path] = None) -> Executable:
+    """buildModel() the wrapper of ``model`` under ``method`` in ``folder``; :class:`Unavailable` if it cannot.
+
+    For ``omc_dropin``, ``buildings_home`` is a HOME whose ``.openmodelica/binaries/Buildings`` is used
+    as it is (default: a new one beside ``folder`` with the drop-in installed).
+    """
     omc = find_omc()
     why = model_available(model)
     if why:
@@ -282,11 +286,12 @@ def compile_model(model: str, method: str, folder: Path, weather: Optional[str],
         package = buildings_package()
         loads.append(f"loadFile({_mo_string(str(package))}); getErrorString();")
         # omc links and runs with $HOME/.openmodelica/binaries/Buildings ahead of Buildings' folders.
-        home = Path(folder).resolve().parent / f"{Path(folder).name}_home"
-        try:
-            install_dropin(folder=home / ".openmodelica" / "binaries" / "Buildings", versions=("Python_3_12",))
-        except InstallError as e:
-            raise Unavailable(f"the Buildings drop-in: {e}") from None
+        home = Path(buildings_home) if buildings_home else Path(folder).resolve().parent / f"{Path(folder).name}_home"
+        if not buildings_home:
+            try:
+                install_dropin(folder=home / ".openmodelica" / "binaries" / "Buildings", versions=("Python_3_12",))
+            except InstallError as e:
+                raise Unavailable(f"the Buildings drop-in: {e}") from None
         env["HOME"] = str(home)
         here = str(Path(__file__).resolve().parent)
         env["PYTHONPATH"] = here + os.pathsep + env.get("PYTHONPATH", "")

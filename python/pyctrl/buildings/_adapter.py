@@ -28,6 +28,11 @@ blocks), Python errors with their traceback, the object held with a proper
 reference (Buildings releases one it never took and keeps every returned
 list), and ``sys.path`` set once per object instead of growing at each call.
 
+The C side names the controller ``pyctrl.buildings._adapter:Exchange_<hex>``:
+the hex holds the object's id, the names, the sizes and the strings of the
+call (see :func:`__getattr__`), so that starting needs no JSON (json imports
+re: a third of the first call).
+
 The state of one PythonObject (the function, the object passed back) lives
 in :data:`_STATES` under the id the C side gives it, so that the C side can
 replace the controller (new strings, new sizes) and carry on.  It imports no
@@ -231,3 +236,43 @@ class Exchange:
 
 def _is_int(x):
     return isinstance(x, int)
+
+
+_PREFIX = "Exchange_"
+_FIELDS = ("id", "module", "function", "python_path", "n_dbl_wri", "n_dbl_rea", "n_int_wri", "n_int_rea",
+           "pass_object")
+
+
+def _decode(hex_text):
+    """The keyword arguments of :class:`Exchange` from the hex of NUL-terminated fields the C side writes."""
+    try:
+        fields = bytes.fromhex(hex_text).split(b"\0")
+    except ValueError:
+        raise AttributeError(f"{_PREFIX}{hex_text[:40]}...: not the hex the Buildings drop-in writes") from None
+    if len(fields) < len(_FIELDS) + 1 or fields[-1] != b"":
+        raise AttributeError(f"{_PREFIX}{hex_text[:40]}...: too few fields for the Buildings drop-in")
+    fields.pop()
+    try:
+        text = [f.decode("utf-8") for f in fields]
+    except UnicodeDecodeError as e:
+        raise ExchangeError(f"a name, the PYTHONPATH or a string argument is not UTF-8 ({e})") from None
+    cfg = dict(zip(_FIELDS, text))
+    for key in _FIELDS[4:]:
+        cfg[key] = int(cfg[key])
+    cfg["id"] = int(cfg["id"])
+    cfg["pass_object"] = bool(cfg["pass_object"])
+    cfg["strings"] = text[len(_FIELDS):]
+    return cfg
+
+
+def __getattr__(name):
+    """``Exchange_<hex>``: :class:`Exchange` bound to the call the hex describes (what libpyctrl instantiates)."""
+    if not name.startswith(_PREFIX):
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    cfg = _decode(name[len(_PREFIX):])
+
+    class Bound(Exchange):
+        def __init__(self):
+            Exchange.__init__(self, **cfg)
+
+    return Bound
