@@ -42,17 +42,26 @@ STEP = 60.0
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--buildings", required=True, help="the folder holding Buildings/package.mo")
+    ap.add_argument("--buildings", help="the folder holding Buildings/package.mo")
     ap.add_argument("--calls", default="10000,100000,1000000")
     ap.add_argument("--methods", default=",".join(METHODS))
     ap.add_argument("--output", default="out/buildings_calls")
     ap.add_argument("--startup-repeat", type=int, default=3)
+    ap.add_argument("--summarise", metavar="JSON", default=None,
+                    help="only print the table of a buildings_calls.json (of a run that was stopped, too)")
     args = ap.parse_args(argv)
+    if args.summarise:
+        report = json.loads(Path(args.summarise).read_text())
+        print(format_table(summarise(report)))
+        return 0
     calls = [int(float(x)) for x in args.calls.split(",")]
     methods = [m for m in args.methods.split(",") if m]
     if "omc_native" not in methods or any(m not in METHODS for m in methods):
         print(f"buildings_calls: --methods must include omc_native and be among {', '.join(METHODS)}",
               file=sys.stderr)
+        return 2
+    if not args.buildings:
+        print("buildings_calls: --buildings DIR is needed", file=sys.stderr)
         return 2
     package = Path(args.buildings).expanduser().resolve() / "Buildings" / "package.mo"
     if not package.is_file():
@@ -64,6 +73,11 @@ def main(argv=None):
 
     out = Path(args.output).resolve()
     out.mkdir(parents=True, exist_ok=True)
+    if os.environ.get("PYTHONDONTWRITEBYTECODE"):
+        # Then every start compiles pyctrl's modules from source, which an installed pyctrl
+        # (byte-compiled by pip) never does: the start-up figures would be too high.
+        print("buildings_calls: warning: PYTHONDONTWRITEBYTECODE is set; unset it (and byte-compile "
+              "pyctrl: python -m compileall) for start-up figures an installed pyctrl gives", file=sys.stderr)
     if "omc_buildings" in methods:
         lib = package.parent / "Resources" / "Library" / "x86_64-linux" / omc.BUILDINGS_LIB
         if not lib.is_file():
@@ -86,6 +100,7 @@ def main(argv=None):
             exes[m] = omc.compile_model("room", m, out / "omc" / f"room_{m}", None, 1e-6, log=log)
     report_path = out / "buildings_calls.json"
     report = {"model": "PyCtrl.Examples.HysteresisRoom", "step_s": STEP, "calls": calls, "methods": methods,
+              "pythondontwritebytecode": os.environ.get("PYTHONDONTWRITEBYTECODE", ""),
               "started": time.strftime("%Y-%m-%d %H:%M:%S %Z"), "runs": [], "loadavg": []}
 
     def run(method, n):
@@ -142,13 +157,18 @@ def summarise(report):
             if prev is not None:
                 slope = ((med(m, n, "cpu_s") - med(m, prev, "cpu_s"))
                          - (med("omc_native", n, "cpu_s") - med("omc_native", prev, "cpu_s"))) / (n - prev) * 1e6
-            python = None
+            python = python_cpu = None
             if "omc_buildings_nopython" in report["methods"] and m in ("omc_buildings", "omc_dropin") \
                     and med("omc_buildings_nopython", n, "loop_s") is not None:
                 startup_np = busy("omc_buildings_nopython", 2) - busy("omc_native", 2)
                 python = ((busy(m, n) - startup) - (busy("omc_buildings_nopython", n) - startup_np)) / n * 1e6
+                # The same in CPU time (user + system), which other work on the machine disturbs less.
+                np_ = "omc_buildings_nopython"
+                python_cpu = ((med(m, n, "cpu_s") - med(m, 2, "cpu_s"))
+                              - (med(np_, n, "cpu_s") - med(np_, 2, "cpu_s"))) / n * 1e6
             rows.append({"method": m, "calls": n, "startup_s": startup, "busy_s": busy(m, n),
-                         "python_us_per_call": python,
+                         "python_us_per_call": python, "python_cpu_us_per_call": python_cpu,
+                         "cpu_s": med(m, n, "cpu_s"),
                          "us_per_call": per_call, "cpu_slope_us": slope, "cpu_slope_from": prev,
                          "max_rss_mb": med(m, n, "max_rss_mb"), "wall_s": med(m, n, "wall_s")})
             prev = n
@@ -157,14 +177,15 @@ def summarise(report):
 
 def format_table(rows):
     lines = ["| calls | method | start-up (s) | init + loop (s) | µs per call over omc_native, start-up apart | "
-             "Python µs per call (over omc_buildings_nopython) | CPU slope (µs per call over omc_native) | "
-             "max RSS (MB) |", "|---|---|---|---|---|---|---|---|"]
+             "Python µs per call (over omc_buildings_nopython): real, CPU | CPU (s) | "
+             "CPU slope (µs per call over omc_native) | max RSS (MB) |", "|---|---|---|---|---|---|---|---|---|"]
     for r in sorted(rows, key=lambda r: (r["calls"], METHODS.index(r["method"]))):
         slope = "-" if r["cpu_slope_us"] is None else f"{r['cpu_slope_us']:.2f} ({r['cpu_slope_from']:,}→{r['calls']:,})"
         rss = "-" if r["max_rss_mb"] is None else f"{r['max_rss_mb']:.1f}"
-        py = "-" if r.get("python_us_per_call") is None else f"{r['python_us_per_call']:.2f}"
+        py = "-" if r.get("python_us_per_call") is None else \
+            f"{r['python_us_per_call']:.2f}, {r['python_cpu_us_per_call']:.2f}"
         lines.append(f"| {r['calls']:,} | {r['method']} | {r['startup_s']:.3f} | {r['busy_s']:.3f} | "
-                     f"{r['us_per_call']:.2f} | {py} | {slope} | {rss} |")
+                     f"{r['us_per_call']:.2f} | {py} | {r['cpu_s']:.3f} | {slope} | {rss} |")
     return "\n".join(lines)
 
 
