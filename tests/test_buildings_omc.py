@@ -14,6 +14,7 @@ into a temporary HOME (omc links and runs a model with
   such Python exists);
 - stop a simulation whose Python function raises, with its traceback;
 - run a model with a Buildings Python block and a PyCtrl block side by side;
+- run an executable linked against libpython3.12 with the drop-in found first: it stops with a message;
 - call a Buildings block 10^5 times and check that memory and sys.path stay flat.
 
 Buildings is found through $PYCTRL_BUILDINGS_DIR (the folder that holds
@@ -122,8 +123,10 @@ def own_home(buildings, tmp_path_factory):
     dest.mkdir(parents=True)
     src = buildings / "Buildings" / "Resources" / "src" / "Utilities" / "IO" / "Python_3_12" / "pythonInterpreter.c"
     out = dest / "libModelicaBuildingsPython_3_12.so"
+    # Linked as Buildings' Makefile.linux links it (and as the binary it ships is): without libpython,
+    # which the model's executable then links through the "python3.12" of the Library annotation.
     cmd = [os.environ.get("CC", "cc"), "-std=c99", "-O2", "-fPIC", "-shared", f"-I{include}", "-o", str(out),
-           str(src), f"-L{libdir}", "-lpython3.12", f"-Wl,-rpath,{libdir}", "-Wl,-soname," + out.name]
+           str(src), "-Wl,-soname," + out.name]
     p = subprocess.run(cmd, capture_output=True, text=True)
     assert p.returncode == 0, f"{' '.join(cmd)}\n{p.stderr[-2000:]}"
     # The model links -lpython3.12 and runs with this folder on its run path.
@@ -260,6 +263,23 @@ def test_example_bit_identical_to_buildings_own(model, dropin_runs, own_runs):
     assert sorted(ours) == sorted(theirs)
     differ = [n for n in ours if not np.array_equal(ours[n], theirs[n], equal_nan=True)]
     assert not differ, f"{model}: {len(differ)} variables differ from Buildings' own library: {differ[:10]}"
+
+
+def test_old_executable_with_the_dropin_stops_cleanly(own_runs, own_home, dropin_home, buildings):
+    """An executable linked against libpython3.12 that loads the drop-in: a message to rebuild, no crash."""
+    rec, res = own_runs[f"{P}.Functions.Examples.Exchange"]
+    exe = res.parent / "m2"
+    assert exe.is_file()
+    dropin_dir = dropin_home / ".openmodelica" / "binaries" / "Buildings"
+    own_dir = own_home / ".openmodelica" / "binaries" / "Buildings"
+    env = _env(dropin_home, (buildings / "Buildings" / "Resources" / "Python-Sources",))
+    # LD_LIBRARY_PATH goes before the executable's run path: the drop-in is found first, the real
+    # libpython3.12 (which it was linked against) through the symbolic link in own_dir.
+    env["LD_LIBRARY_PATH"] = f"{dropin_dir}:{own_dir}"
+    p = subprocess.run([str(exe)], cwd=res.parent, env=env, capture_output=True, text=True, timeout=300)
+    out = p.stdout + p.stderr
+    assert p.returncode != 0 and p.returncode > 0, f"exit {p.returncode} (a signal is negative):\n{out[-3000:]}"
+    assert "Rebuild the model" in out and "libpython3.12.so.1.0" in out, out[-3000:]
 
 
 TEST_PACKAGE = '''
