@@ -65,10 +65,79 @@ typedef struct buildings_object {
     char *target;              /* the target ctl was made with */
     size_t nDblWri, nIntWri, nDblRea, nIntRea;
     double *u, *y;             /* nDblWri + nIntWri inputs, nDblRea + nIntRea outputs */
+    /* The call ctl was made for, copied: comparing it costs a few strcmp a
+     * call, where writing the target anew would cost a malloc and its hex. */
+    char *module, *function, *path;
+    char **strings;
+    size_t nStr;
+    int pass;
 } buildings_object;
 
 /* Modelica tools construct external objects from one thread. */
 static unsigned long next_id = 0;
+
+static void forget_call(buildings_object *o)
+{
+    size_t i;
+    free(o->module);
+    free(o->function);
+    free(o->path);
+    for (i = 0; i < o->nStr; i++)
+        free(o->strings[i]);
+    free(o->strings);
+    o->module = o->function = o->path = NULL;
+    o->strings = NULL;
+    o->nStr = 0;
+}
+
+static int same_text(const char *a, const char *b) { return strcmp(a ? a : "", b ? b : "") == 0; }
+
+/* Whether this call is the one ctl was made for (names, path, sizes, strings). */
+static int same_call(const buildings_object *o, const char *moduleName, const char *functionName,
+                     const char *pythonPath, size_t nDblWri, size_t nDblRea, size_t nIntWri, size_t nIntRea,
+                     const char **strValWri, size_t nStrWri, int passPythonObject)
+{
+    size_t i;
+    if (!o->ctl || !o->module || o->nDblWri != nDblWri || o->nDblRea != nDblRea || o->nIntWri != nIntWri ||
+        o->nIntRea != nIntRea || o->nStr != nStrWri || o->pass != (passPythonObject > 0))
+        return 0;
+    if (!same_text(o->module, moduleName) || !same_text(o->function, functionName) ||
+        !same_text(o->path, pythonPath))
+        return 0;
+    for (i = 0; i < nStrWri; i++)
+        if (!same_text(o->strings[i], strValWri ? strValWri[i] : ""))
+            return 0;
+    return 1;
+}
+
+static char *copy_text(const char *s) { return strdup(s ? s : ""); }
+
+/* 0, or -1 out of memory (the object then compares unequal to every call). */
+static int remember_call(buildings_object *o, const char *moduleName, const char *functionName,
+                         const char *pythonPath, const char **strValWri, size_t nStrWri, int passPythonObject)
+{
+    size_t i;
+    forget_call(o);
+    o->module = copy_text(moduleName);
+    o->function = copy_text(functionName);
+    o->path = copy_text(pythonPath);
+    o->strings = calloc(nStrWri ? nStrWri : 1, sizeof *o->strings);
+    if (!o->module || !o->function || !o->path || !o->strings) {
+        forget_call(o);
+        return -1;
+    }
+    for (i = 0; i < nStrWri; i++) {
+        o->strings[i] = copy_text(strValWri ? strValWri[i] : "");
+        if (!o->strings[i]) {
+            o->nStr = i;
+            forget_call(o);
+            return -1;
+        }
+    }
+    o->nStr = nStrWri;
+    o->pass = passPythonObject > 0;
+    return 0;
+}
 
 BUILDINGS_API void *initPythonMemory(void)
 {
@@ -89,6 +158,7 @@ BUILDINGS_API void freePythonMemory(void *object)
     free(o->target);
     free(o->u);
     free(o->y);
+    forget_call(o);
     free(o);
 }
 
@@ -298,15 +368,20 @@ BUILDINGS_API void pythonExchangeValuesNoModelica(const char *moduleName, const 
         fail(ModelicaFormatError, moduleName, functionName, msg);
         return;
     }
-    target = target_text(o, moduleName, functionName, pythonPath, nDblWri, nDblRea, nIntWri, nIntRea, strValWri,
-                         nStrWri, passPythonObject);
-    if (!target) {
-        fail(ModelicaFormatError, moduleName, functionName, "out of memory");
-        return;
-    }
-    if (bind(o, target, nDblWri, nIntWri, nDblRea, nIntRea, msg, sizeof msg) != 0) {
-        fail(ModelicaFormatError, moduleName, functionName, msg);
-        return;
+    if (!same_call(o, moduleName, functionName, pythonPath, nDblWri, nDblRea, nIntWri, nIntRea, strValWri,
+                   nStrWri, passPythonObject)) {
+        target = target_text(o, moduleName, functionName, pythonPath, nDblWri, nDblRea, nIntWri, nIntRea,
+                             strValWri, nStrWri, passPythonObject);
+        if (!target) {
+            fail(ModelicaFormatError, moduleName, functionName, "out of memory");
+            return;
+        }
+        if (bind(o, target, nDblWri, nIntWri, nDblRea, nIntRea, msg, sizeof msg) != 0) {
+            fail(ModelicaFormatError, moduleName, functionName, msg);
+            return;
+        }
+        if (remember_call(o, moduleName, functionName, pythonPath, strValWri, nStrWri, passPythonObject) != 0)
+            forget_call(o); /* out of memory: the next call builds the target again and compares that */
     }
     for (i = 0; i < nDblWri; i++)
         o->u[i] = dblValWri[i];

@@ -119,6 +119,7 @@ class Exchange:
         self._strings = list(strings)
         self._pass = bool(pass_object)
         self._nret = (n_dbl_rea > 0) + (n_int_rea > 0) + self._pass
+        self._read = self._make_read()
         self.exchange = self._make_exchange()
 
     def close(self):
@@ -169,7 +170,32 @@ class Exchange:
             return read(func(*args))
         return exchange
 
-    def _read(self, ret):
+    def _make_read(self):
+        """:meth:`_check` behind a shortcut for the common shapes when every value is a float already."""
+        ndr, nir, check, state = self._ndr, self._nir, self._check, self._state
+        if nir == 0 and ndr >= 1 and self._pass:
+            if ndr == 1:
+                def read(ret):
+                    if type(ret) is list and len(ret) == 2 and type(ret[0]) is float:
+                        state.obj = ret[1]
+                        return [ret[0]]
+                    return check(ret)
+            else:
+                def read(ret):
+                    if type(ret) is list and len(ret) == 2:
+                        item = ret[0]
+                        if type(item) is list and len(item) == ndr and all(type(x) is float for x in item):
+                            state.obj = ret[1]
+                            return list(item)
+                    return check(ret)
+            return read
+        if nir == 0 and ndr == 1 and not self._pass:
+            def read(ret):
+                return [ret] if type(ret) is float else check(ret)
+            return read
+        return check
+
+    def _check(self, ret):
         """What the function returned -> the list of floats the C side reads (doubles, then integers)."""
         nret, ndr, nir = self._nret, self._ndr, self._nir
         if nret == 0:
