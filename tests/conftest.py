@@ -25,9 +25,27 @@ def fixtures_dir():
     return Path(FIXTURES)
 
 
+# The modules that take more than about 20 s each (CI's JUnit times, 2 cores): tools/test.sh runs them
+# on the main Python; tools/test_pythons.sh leaves them out (-m "not slow") on every other version,
+# so that each version's quick stage stays at a few minutes.
+SLOW_MODULES = frozenset({
+    "test_bench_coupling", "test_building_models", "test_comfort_axes", "test_identification",
+    "test_inputs_issue20", "test_long_runs", "test_neighborhood_run", "test_scenario", "test_sim_cli",
+    "test_sizing", "test_stats", "test_sweep", "test_sweep_issue20", "test_sweep_reliability",
+})
+
+
 def pytest_configure(config):
     # tools/test.sh runs these in its own "OpenModelica stage" (-m openmodelica).
     config.addinivalue_line("markers", "openmodelica: needs OpenModelica's omc (tests/test_omc.py and the like)")
+    config.addinivalue_line("markers", "slow: a module of SLOW_MODULES in tests/conftest.py (left out by "
+                                       "tools/test_pythons.sh)")
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if Path(str(item.fspath)).stem in SLOW_MODULES:
+            item.add_marker(pytest.mark.slow)
 
 
 @pytest.fixture(scope="session")
