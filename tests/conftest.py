@@ -6,12 +6,15 @@ and by an interpreter that libpyctrl embeds, so tests/fixtures goes both on
 sys.path and on os.environ["PYTHONPATH"].
 """
 import os
+import shutil
+import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
 FIXTURES = str(Path(__file__).resolve().parent / "fixtures")
+REPO = Path(__file__).resolve().parents[1]
 
 if FIXTURES not in sys.path:
     sys.path.insert(0, FIXTURES)
@@ -79,3 +82,53 @@ def pyctrl_child_env(**extra):
     env = child_env()
     env.update(extra)
     return env
+
+
+FMUSIM_ENV = "PYCTRL_FMUSIM"
+REQUIRE_FMUSIM_ENV = "PYCTRL_REQUIRE_FMUSIM"
+FMUSIM_INSTALLER = REPO.parent / "shared" / "tools" / "fmusim" / "install.sh"
+
+
+def _find_fmusim():
+    """(path, None) or (None, why not): $PYCTRL_FMUSIM, fmusim on PATH, or the shared installer.
+
+    The installer (../shared/tools/fmusim/install.sh, beside the clone) unpacks fmusim 0.0.39 into
+    build/fmusim; it may apt-get the few Debian libraries fmusim needs."""
+    given = os.environ.get(FMUSIM_ENV)
+    if given:
+        if os.path.isfile(given) and os.access(given, os.X_OK):
+            return given, None
+        return None, f"{FMUSIM_ENV}={given} is not an executable file"
+    on_path = shutil.which("fmusim")
+    if on_path:
+        return on_path, None
+    if not FMUSIM_INSTALLER.is_file():
+        return None, (f"no fmusim: set {FMUSIM_ENV} to it, put it on PATH, or have the installer at "
+                      f"{FMUSIM_INSTALLER}")
+    try:
+        proc = subprocess.run(["bash", str(FMUSIM_INSTALLER), str(REPO / "build" / "fmusim")],
+                              capture_output=True, text=True, timeout=900)
+    except subprocess.TimeoutExpired:
+        return None, f"{FMUSIM_INSTALLER} did not finish in 900 s"
+    lines = proc.stdout.strip().splitlines()
+    if proc.returncode != 0 or not lines:
+        tail = " | ".join(proc.stderr.strip().splitlines()[-3:])
+        return None, f"{FMUSIM_INSTALLER} failed (exit {proc.returncode}): {tail}"
+    exe = Path(lines[-1]) / "bin" / "fmusim"
+    if not os.access(exe, os.X_OK):
+        return None, f"{FMUSIM_INSTALLER} printed the prefix {lines[-1]}, which has no bin/fmusim"
+    return str(exe), None
+
+
+@pytest.fixture(scope="session")
+def fmusim():
+    """The path of fmusim, the FMI reference importer (tests/test_fmusim.py).
+
+    Skips with the reason when there is none, or fails where the run demands it
+    (PYCTRL_REQUIRE_FMUSIM=1, as CI sets)."""
+    path, why = _find_fmusim()
+    if path is None:
+        if os.environ.get(REQUIRE_FMUSIM_ENV) == "1":
+            pytest.fail(f"{why} ({REQUIRE_FMUSIM_ENV}=1)")
+        pytest.skip(why)
+    return path
