@@ -106,8 +106,12 @@ def test_a_late_import_of_an_extra_is_one_line_too(monkeypatch, capsys):
 
 def test_the_extras_named_in_messages_are_the_ones_pyproject_declares():
     """pyproject.toml is where the extras are defined; the messages must name what it installs."""
-    import tomllib
     from pathlib import Path
+
+    try:
+        import tomllib
+    except ImportError:  # before Python 3.11: the same parser, as the test extra tomli
+        import tomli as tomllib
 
     from pyctrl import _optional
 

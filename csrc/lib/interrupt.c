@@ -5,8 +5,8 @@
  * libpyctrl starts the interpreter without Python's own signal handlers
  * (the host owns SIGINT, see pyctrl.c), so a controller that sleeps or
  * loops in exchange() never sees the host's Ctrl-C.  CPython can be told
- * that a signal arrived with PyErr_SetInterruptEx(), which is
- * async-signal-safe; the main thread then runs the Python-level handler
+ * that a signal arrived with PyErr_SetInterruptEx() (PyErr_SetInterrupt()
+ * before 3.10, the same for SIGINT), which is async-signal-safe; the main thread then runs the Python-level handler
  * of that signal at its next bytecode, and time.sleep() in the main
  * thread, woken by the same signal with EINTR, does so before sleeping
  * on.  That Python-level handler must be one that raises: with the host's
@@ -72,7 +72,11 @@ PYCTRL_API int pyctrl_interrupt_prepare(void)
 PYCTRL_API void pyctrl_interrupt(void)
 {
     if (prepared) {
+#if PY_VERSION_HEX >= 0x030A0000
         PyErr_SetInterruptEx(SIGINT);
+#else
+        PyErr_SetInterrupt(); /* SIGINT; the handler in force is default_int_handler, so it is not ignored */
+#endif
     }
 }
 

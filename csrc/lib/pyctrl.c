@@ -294,6 +294,13 @@ static int load_embed(char *err, size_t cap)
 /* ---- handles ------------------------------------------------------------- */
 
 /* Drop the Python side of a handle.  Needs the GIL. */
+/* A new reference to o: Py_NewRef, which CPython has only from 3.10 on. */
+static PyObject *own_ref(PyObject *o)
+{
+    Py_INCREF(o);
+    return o;
+}
+
 static void release_python(pyctrl_controller *c)
 {
     if (c->u_buf.obj)
@@ -377,10 +384,10 @@ PYCTRL_API pyctrl_controller *pyctrl_new(const char *target, const char *setting
         snprintf(err, sizeof err, "pyctrl._embed.new returned a malformed value");
         goto cleanup;
     }
-    c->exchange = Py_NewRef(PyTuple_GET_ITEM(built, 0)); /* GET_ITEM borrows: take our own */
-    c->close = PyTuple_GET_ITEM(built, 1) == Py_None ? NULL : Py_NewRef(PyTuple_GET_ITEM(built, 1));
-    c->u_array = Py_NewRef(PyTuple_GET_ITEM(built, 2));
-    c->u_view = Py_NewRef(PyTuple_GET_ITEM(built, 3));
+    c->exchange = own_ref(PyTuple_GET_ITEM(built, 0)); /* GET_ITEM borrows: take our own */
+    c->close = PyTuple_GET_ITEM(built, 1) == Py_None ? NULL : own_ref(PyTuple_GET_ITEM(built, 1));
+    c->u_array = own_ref(PyTuple_GET_ITEM(built, 2));
+    c->u_view = own_ref(PyTuple_GET_ITEM(built, 3));
     c->allow_nonfinite = PyObject_IsTrue(PyTuple_GET_ITEM(built, 4)) == 1;
     if (PyObject_GetBuffer(c->u_array, &c->u_buf, PyBUF_WRITABLE | PyBUF_C_CONTIGUOUS) != 0) {
         exception_text(err, sizeof err);
