@@ -33,6 +33,7 @@ if(NOT CMAKE_MATCH_1)
   message(FATAL_ERROR "pyproject.toml has no line requires-python = \">=X.Y\"")
 endif()
 set(PYCTRL_PYTHON_MIN "${CMAKE_MATCH_1}")
+message(STATUS "pyctrl: Python >= ${PYCTRL_PYTHON_MIN} (requires-python in pyproject.toml)")
 find_package(Python ${PYCTRL_PYTHON_MIN} REQUIRED COMPONENTS Interpreter Development.Embed)
 find_package(Threads REQUIRED)
 

@@ -5,6 +5,7 @@
 #   bash tools/test_pythons.sh                 # every supported version (pyproject.toml's classifiers)
 #   bash tools/test_pythons.sh 3.9 3.13        # only these minor versions
 #   bash tools/test_pythons.sh /opt/py/bin/python3.12   # an interpreter given by its path
+#   bash tools/test_pythons.sh --list [...]    # only say which interpreter each version would use
 #
 # A minor version X.Y is looked for as the newest ~/.pyenv/versions/X.Y.*/bin/pythonX.Y (or under
 # $PYENV_ROOT), then as pythonX.Y on PATH. For each interpreter, in build/pythons/X.Y/:
@@ -13,6 +14,7 @@
 #   then    pytest on the installed pyctrl, the quick selection: -m "not openmodelica and not slow"
 #           (tests/conftest.py says which modules are slow; tools/test.sh runs them on the main Python)
 #   log.txt everything the steps printed; pytest.xml the JUnit report
+# fmusim: $PYCTRL_FMUSIM, on PATH, or installed once into build/fmusim by ../shared/tools/fmusim/install.sh.
 # PYCTRL_PYTHONS_JOBS versions run at once (default 2: the machines have 2 cores; each version's
 # compiles use one). Extra pytest arguments: PYCTRL_PYTHONS_PYTEST="-x ...".
 # A version that is not found counts as failed. Ends with a table version -> result and exits 1
@@ -83,6 +85,8 @@ run_one() {
   echo "[pythons] $label: passed in $((SECONDS - t0)) s"
 }
 
+list_only=0
+if [ "${1:-}" = --list ]; then list_only=1; shift; fi
 if [ $# -gt 0 ]; then wanted=("$@"); else mapfile -t wanted < <(supported); fi
 [ "${#wanted[@]}" -gt 0 ] || { say "no versions: none given and no Python classifiers in pyproject.toml"; exit 1; }
 
@@ -97,8 +101,21 @@ for w in "${wanted[@]}"; do
   python_of[$label]=$py
 done
 
+if [ "$list_only" = 1 ]; then   # --list: each version and the interpreter it would use, nothing run
+  for label in "${labels[@]}"; do printf '%s %s\n' "$label" "${python_of[$label]:-not-found}"; done
+  exit 0
+fi
+
 mkdir -p "$OUT"
 start=$SECONDS
+# fmusim (tests/test_fmusim.py) once, before the versions run side by side: two of its installers
+# unpacking into build/fmusim at once would race.
+if [ -z "${PYCTRL_FMUSIM:-}" ] && ! command -v fmusim >/dev/null 2>&1; then
+  installer="$(dirname "$ROOT")/shared/tools/fmusim/install.sh"
+  if [ -f "$installer" ] && prefix=$(bash "$installer" "$ROOT/build/fmusim"); then
+    export PYCTRL_FMUSIM="$prefix/bin/fmusim"
+  fi
+fi
 declare -A pid_of=()
 running=0
 for label in "${labels[@]}"; do
