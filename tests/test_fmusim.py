@@ -300,3 +300,23 @@ def test_a_raising_controller_stops_fmusim_with_its_traceback(fmusim, controller
     assert r.returncode == 3, r.log
     assert "Traceback" in r.log and "ValueError: controller failed on purpose at 20.0" in r.log, r.log
     assert "controller 'pyctrl_fixtures.core:RaisesInExchange' at t=20 s" in r.log, r.log
+
+
+def test_neighbourhood_fmu_with_its_scenario_string_parameter(fmusim, tmp_path):
+    """The string parameter scenario, given by --start-value, and a start time other than 0."""
+    from test_neighborhood_plant import write_scenario
+
+    d, start, stop, _ = write_scenario(tmp_path / "scenario", 3, t_out=2.0, load=500.0)
+    stop = start + 2 * 3600.0
+    fmu = export_fmu("neighborhood", tmp_path / "neighborhood.fmu", start_time=start, stop_time=stop,
+                     step_size=PERIOD)
+    got = run(fmusim, fmu, tmp_path, "--start-value", "scenario", d).result
+    assert np.array_equal(got["time"], start + PERIOD * np.arange(9))
+    theirs = fmpy.simulate_fmu(str(fmu), start_values={"scenario": str(d)})
+    ref = pyctrl.simulate("neighborhood", "none", period=PERIOD, start_time=start, stop_time=stop,
+                          params={"scenario": str(d)})
+    outputs = [n for n in got if n != "time"]
+    assert len(outputs) > 33
+    for n in outputs:
+        assert_printed_equal(got[n], theirs[n], f"{n}: fmusim vs fmpy")
+        np.testing.assert_allclose(got[n], ref[n], rtol=1e-6, atol=1e-6, err_msg=f"{n}: fmusim vs pyctrl-sim")
