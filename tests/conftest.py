@@ -45,9 +45,18 @@ def pytest_configure(config):
                                        "tools/test_pythons.sh)")
 
 
+# Single tests that are quick in the whole suite only, where an earlier slow module has filled a
+# cache they use (PV sizing, the identification week): alone they took 165-190 s each.
+SLOW_TESTS = frozenset({
+    "test_windows.py::test_a_sweep_on_peak_spring_runs",
+    "test_identification_excite.py::test_real_week_record_and_fit",
+})
+
+
 def pytest_collection_modifyitems(config, items):
     for item in items:
-        if Path(str(item.fspath)).stem in SLOW_MODULES:
+        path = Path(str(item.fspath))
+        if path.stem in SLOW_MODULES or f"{path.name}::{item.name}" in SLOW_TESTS:
             item.add_marker(pytest.mark.slow)
 
 

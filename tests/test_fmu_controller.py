@@ -101,11 +101,16 @@ class Log:
         return "\n".join(m for _, _, m in self.messages)
 
 
+def _token(md):
+    """An FMI 3 instantiationToken: fmpy 0.3.21 (the last release for Python 3.9) keeps it in md.guid."""
+    return getattr(md, "instantiationToken", None) or md.guid
+
+
 def _slave(made, tmp_path, name="c1"):
     md = read_model_description(str(made.path))
     unzipped = fmpy.extract(str(made.path), unzipdir=str(tmp_path / f"unzip-{name}"))
     cls = FMU3Slave if md.fmiVersion.startswith("3") else FMU2Slave
-    token = md.guid if cls is FMU2Slave else md.instantiationToken
+    token = md.guid if cls is FMU2Slave else _token(md)
     fmu = cls(guid=token, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
               instanceName=name)
     return md, fmu, {v.name: v.valueReference for v in md.modelVariables}
@@ -292,7 +297,7 @@ def _host(c_host, made, tmp_path, mode, n, h, u=19.0, env=None):
     ins = ",".join(str(x.valueReference) for x in md.modelVariables if x.causality == "input") or "-"
     outs = ",".join(str(x.valueReference) for x in md.modelVariables if x.causality == "output") or "-"
     exe = c_host / ("fmi3_host" if three else "fmi2_host")
-    token = md.instantiationToken if three else md.guid
+    token = _token(md) if three else md.guid
     return subprocess.run([str(exe), str(d), md.coSimulation.modelIdentifier, token, ins, outs, mode, str(n),
                            str(h), str(u)], capture_output=True, text=True, timeout=300, env=env, cwd=tmp_path)
 

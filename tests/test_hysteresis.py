@@ -191,7 +191,11 @@ def test_registered_under_its_short_name():
     assert targets.registered()["hysteresis"] == "pyctrl.controllers:Hysteresis"
     assert targets.resolve("hysteresis") is Hysteresis
     # If an installed distribution also declares it as an entry point, that must be this class too.
-    for ep in metadata.entry_points(group=targets.ENTRY_POINT_GROUP):
+    eps = metadata.entry_points()
+    # entry_points(group=...) and .select() are Python 3.10's; 3.9 gives a dict of groups.
+    group = eps.select(group=targets.ENTRY_POINT_GROUP) if hasattr(eps, "select") else \
+        eps.get(targets.ENTRY_POINT_GROUP, [])
+    for ep in group:
         if ep.name == "hysteresis":
             assert ep.load() is Hysteresis
 

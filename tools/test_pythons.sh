@@ -85,80 +85,90 @@ run_one() {
   echo "[pythons] $label: passed in $((SECONDS - t0)) s"
 }
 
-list_only=0
-if [ "${1:-}" = --list ]; then list_only=1; shift; fi
-if [ $# -gt 0 ]; then wanted=("$@"); else mapfile -t wanted < <(supported); fi
-[ "${#wanted[@]}" -gt 0 ] || { say "no versions: none given and no Python classifiers in pyproject.toml"; exit 1; }
-
-labels=()
-declare -A python_of=() result_of=() seconds_of=()
-for w in "${wanted[@]}"; do
-  case "$w" in
-    */*) py=$w; label=$("$py" -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null) || label=$w ;;
-    *) label=$w; py=$(find_python "$w") ;;
-  esac
-  labels+=("$label")
-  python_of[$label]=$py
-done
-
-if [ "$list_only" = 1 ]; then   # --list: each version and the interpreter it would use, nothing run
-  for label in "${labels[@]}"; do printf '%s %s\n' "$label" "${python_of[$label]:-not-found}"; done
-  exit 0
-fi
-
-mkdir -p "$OUT"
-start=$SECONDS
-# fmusim (tests/test_fmusim.py) once, before the versions run side by side: two of its installers
-# unpacking into build/fmusim at once would race.
-if [ -z "${PYCTRL_FMUSIM:-}" ] && ! command -v fmusim >/dev/null 2>&1; then
-  installer="$(dirname "$ROOT")/shared/tools/fmusim/install.sh"
-  if [ -f "$installer" ] && prefix=$(bash "$installer" "$ROOT/build/fmusim"); then
-    export PYCTRL_FMUSIM="$prefix/bin/fmusim"
-  fi
-fi
-declare -A pid_of=()
-running=0
-for label in "${labels[@]}"; do
-  py=${python_of[$label]}
-  if [ -z "$py" ] || [ ! -x "$py" ]; then
-    result_of[$label]="not found"; seconds_of[$label]=0
-    say "$label: no interpreter found (~/.pyenv/versions/$label.*, python$label on PATH)"
-    continue
-  fi
-  while [ "$running" -ge "$JOBS" ]; do wait -n; running=$((running - 1)); done
-  say "$label: $py -> $OUT/$label/log.txt"
-  (run_one "$label" "$py") &
-  pid_of[$label]=$!
-  running=$((running + 1))
-done
-
-failed=0
-for label in "${labels[@]}"; do
-  [ -n "${pid_of[$label]:-}" ] || { failed=1; continue; }
-  wait "${pid_of[$label]}" 2>/dev/null
-  r=$(cat "$OUT/$label/result" 2>/dev/null || echo "died")
-  [ "$r" = passed ] || { r="FAILED: $r"; failed=1; }
-  result_of[$label]=$r
-  seconds_of[$label]=$(cat "$OUT/$label/seconds" 2>/dev/null || echo "?")
-done
-
-# The table: each version's interpreter, result, wall time and its pytest counts (JUnit report).
-printf '\n%-8s %-20s %-30s %7s  %s\n' version python result seconds "pytest passed/skipped/failed" >&2
-for label in "${labels[@]}"; do
-  counts=-
-  if [ -f "$OUT/$label/pytest.xml" ]; then
-    counts=$("${python_of[$label]}" - "$OUT/$label/pytest.xml" <<'EOF'
+# junit_counts PYTHON REPORT: passed/skipped/failed of a JUnit report.
+junit_counts() {
+  "$1" -c '
 import sys
 import xml.etree.ElementTree as ET
 root = ET.parse(sys.argv[1]).getroot()
 suites = [root] if root.tag == "testsuite" else list(root.iter("testsuite"))
 n = {k: sum(int(s.get(k, 0)) for s in suites) for k in ("tests", "skipped", "failures", "errors")}
-print(f"{n['tests'] - n['skipped'] - n['failures'] - n['errors']}/{n['skipped']}/{n['failures'] + n['errors']}")
-EOF
-    ) || counts="unreadable"
+print("%d/%d/%d" % (n["tests"] - n["skipped"] - n["failures"] - n["errors"], n["skipped"], n["failures"] + n["errors"]))
+' "$2"
+}
+
+# All in one function, read whole before it runs: editing this file during a run cannot derail it.
+main() {
+  list_only=0
+  if [ "${1:-}" = --list ]; then list_only=1; shift; fi
+  if [ $# -gt 0 ]; then wanted=("$@"); else mapfile -t wanted < <(supported); fi
+  [ "${#wanted[@]}" -gt 0 ] || { say "no versions: none given and no Python classifiers in pyproject.toml"; return 1; }
+
+  labels=()
+  declare -A python_of=() result_of=() seconds_of=()
+  for w in "${wanted[@]}"; do
+    case "$w" in
+      */*) py=$w; label=$("$py" -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null) || label=$w ;;
+      *) label=$w; py=$(find_python "$w") ;;
+    esac
+    labels+=("$label")
+    python_of[$label]=$py
+  done
+
+  if [ "$list_only" = 1 ]; then   # --list: each version and the interpreter it would use, nothing run
+    for label in "${labels[@]}"; do printf '%s %s\n' "$label" "${python_of[$label]:-not-found}"; done
+    return 0
   fi
-  full=$("${python_of[$label]:-false}" -c 'import sys; print(sys.version.split()[0])' 2>/dev/null || echo -)
-  printf '%-8s %-20s %-30s %7s  %s\n' "$label" "$full" "${result_of[$label]}" "${seconds_of[$label]}" "$counts" >&2
-done
-say "total: $((SECONDS - start)) s wall for ${#labels[@]} versions, $JOBS at a time"
-exit "$failed"
+
+  mkdir -p "$OUT"
+  start=$SECONDS
+  # fmusim (tests/test_fmusim.py) once, before the versions run side by side: two of its installers
+  # unpacking into build/fmusim at once would race.
+  if [ -z "${PYCTRL_FMUSIM:-}" ] && ! command -v fmusim >/dev/null 2>&1; then
+    installer="$(dirname "$ROOT")/shared/tools/fmusim/install.sh"
+    if [ -f "$installer" ] && prefix=$(bash "$installer" "$ROOT/build/fmusim"); then
+      export PYCTRL_FMUSIM="$prefix/bin/fmusim"
+    fi
+  fi
+  declare -A pid_of=()
+  running=0
+  for label in "${labels[@]}"; do
+    py=${python_of[$label]}
+    if [ -z "$py" ] || [ ! -x "$py" ]; then
+      result_of[$label]="not found"; seconds_of[$label]=0
+      say "$label: no interpreter found (~/.pyenv/versions/$label.*, python$label on PATH)"
+      continue
+    fi
+    while [ "$running" -ge "$JOBS" ]; do wait -n; running=$((running - 1)); done
+    say "$label: $py -> $OUT/$label/log.txt"
+    (run_one "$label" "$py") &
+    pid_of[$label]=$!
+    running=$((running + 1))
+  done
+
+  failed=0
+  for label in "${labels[@]}"; do
+    [ -n "${pid_of[$label]:-}" ] || { failed=1; continue; }
+    wait "${pid_of[$label]}" 2>/dev/null
+    r=$(cat "$OUT/$label/result" 2>/dev/null || echo "died")
+    [ "$r" = passed ] || { r="FAILED: $r"; failed=1; }
+    result_of[$label]=$r
+    seconds_of[$label]=$(cat "$OUT/$label/seconds" 2>/dev/null || echo "?")
+  done
+
+  # The table: each version's interpreter, result, wall time and its pytest counts (JUnit report).
+  printf '\n%-8s %-20s %-30s %7s  %s\n' version python result seconds "pytest passed/skipped/failed" >&2
+  for label in "${labels[@]}"; do
+    counts=-
+    if [ -f "$OUT/$label/pytest.xml" ]; then
+      counts=$(junit_counts "${python_of[$label]}" "$OUT/$label/pytest.xml") || counts="unreadable"
+    fi
+    full=$("${python_of[$label]:-false}" -c 'import sys; print(sys.version.split()[0])' 2>/dev/null || echo -)
+    printf '%-8s %-20s %-30s %7s  %s\n' "$label" "$full" "${result_of[$label]}" "${seconds_of[$label]}" "$counts" >&2
+  done
+  say "total: $((SECONDS - start)) s wall for ${#labels[@]} versions, $JOBS at a time"
+  return "$failed"
+}
+
+main "$@"
+exit $?
