@@ -48,6 +48,16 @@ find_python() {
   [ -n "$best" ] && echo "$best"
 }
 
+# with_signals COMMAND...: COMMAND with SIGINT and SIGQUIT at their defaults. A shell started in the
+# background by a non-interactive shell has them ignored, bash cannot undo that (trap cannot reset a
+# signal ignored on entry), and children inherit it: the Ctrl-C tests would then see no signal.
+with_signals() {
+  "$PY" -c 'import os, signal, sys
+for s in (signal.SIGINT, signal.SIGQUIT):
+    signal.signal(s, signal.SIG_DFL)
+os.execvp(sys.argv[1], sys.argv[1:])' "$@"
+}
+
 # run_one LABEL PYTHON: the whole stage for one interpreter; its status is the last step's.
 run_one() {
   local label=$1 py=$2 dir="$OUT/$1" step t0=$SECONDS
@@ -71,13 +81,14 @@ run_one() {
   cmake --build "$dir/build" || fail "$step"
   step=ctest
   echo "[pythons] $label: $step"
-  (cd "$dir/build" && ctest --output-on-failure --no-tests=error) || fail $step
+  PY="$dir/venv/bin/python"
+  (cd "$dir/build" && with_signals ctest --output-on-failure --no-tests=error) || fail $step
   step=pytest
   echo "[pythons] $label: $step"
   # From inside $dir, so that pytest's and hypothesis' caches of two versions never meet; the
   # installed pyctrl is the one imported (the source tree's python/ is not on sys.path).
   # shellcheck disable=SC2086  # PYCTRL_PYTHONS_PYTEST is a list of words
-  (cd "$dir" && "$dir/venv/bin/python" -m pytest -p no:cacheprovider --rootdir="$ROOT" "$ROOT/tests" \
+  (cd "$dir" && with_signals "$dir/venv/bin/python" -m pytest -p no:cacheprovider --rootdir="$ROOT" "$ROOT/tests" \
       -m "not openmodelica and not slow" --junitxml="$dir/pytest.xml" ${PYCTRL_PYTHONS_PYTEST:-}) \
     || fail $step
   echo passed >"$dir/result"
