@@ -320,3 +320,19 @@ def test_neighbourhood_fmu_with_its_scenario_string_parameter(fmusim, tmp_path):
     for n in outputs:
         assert_printed_equal(got[n], theirs[n], f"{n}: fmusim vs fmpy")
         np.testing.assert_allclose(got[n], ref[n], rtol=1e-6, atol=1e-6, err_msg=f"{n}: fmusim vs pyctrl-sim")
+
+
+@pytest.mark.parametrize("option,says", [
+    ("--event-mode-used", "this FMU has no event mode (hasEventMode is false)"),
+    ("--record-intermediate-values", "this FMU provides no intermediate update"),
+])
+def test_fmi3_modes_the_controller_does_not_offer_are_refused_at_instantiation(fmusim, controllers, tmp_path,
+                                                                                option, says):
+    inputs = write_input(tmp_path / "u.csv", [0.0, 100.0], T_a=[19.0, 19.0])
+    r = run(fmusim, controllers["hyst3"].path, tmp_path, option, "--input-file", inputs, "--stop-time", 30,
+            "--output-interval", 10, ok=False)
+    assert r.returncode == 3 and f"fmi3InstantiateCoSimulation: {says}" in r.log, r.log
+    # --early-return-allowed only permits what the FMU may do; it never returns early: a plain run.
+    plain = run(fmusim, controllers["hyst3"].path, tmp_path, "--early-return-allowed", "--input-file", inputs,
+                "--stop-time", 30, "--output-interval", 10, name="early").result
+    assert list(plain["y"]) == [0.0, 1.0, 1.0, 1.0]
