@@ -33,7 +33,7 @@ def fixtures_dir():
 # so that each version's quick stage stays at a few minutes.
 SLOW_MODULES = frozenset({
     "test_bench_coupling", "test_building_models", "test_comfort_axes", "test_identification",
-    "test_inputs_issue20", "test_long_runs", "test_neighborhood_run", "test_scenario", "test_sim_cli",
+    "test_identification_excite", "test_inputs_issue20", "test_long_runs", "test_neighborhood_run", "test_scenario", "test_sim_cli",
     "test_sizing", "test_stats", "test_sweep", "test_sweep_issue20", "test_sweep_reliability",
 })
 
@@ -45,11 +45,11 @@ def pytest_configure(config):
                                        "tools/test_pythons.sh)")
 
 
-# Single tests that are quick in the whole suite only, where an earlier slow module has filled a
-# cache they use (PV sizing, the identification week): alone they took 165-190 s each.
+# Tests that are quick in the whole suite only, where an earlier slow module has filled a cache
+# they use (PV sizing; the identification week, for all of test_identification_excite, above):
+# without it they took 165-330 s each.
 SLOW_TESTS = frozenset({
     "test_windows.py::test_a_sweep_on_peak_spring_runs",
-    "test_identification_excite.py::test_real_week_record_and_fit",
 })
 
 
