@@ -102,6 +102,9 @@ INTERRUPT = textwrap.dedent('''
     import os, signal, sys, threading, time
     import pyctrl
     out, controller, settings, period, seconds = sys.argv[1], sys.argv[2], sys.argv[3] or None, float(sys.argv[4]), float(sys.argv[5])
+    # Loaded before the clock starts: on a busy machine, loading the library and its declarations
+    # took more than the 1 s below, and the signal then came before the run it is meant to stop.
+    pyctrl.simulate("room", "native:hysteresis", period=900, stop_time=900)
     threading.Timer(seconds, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
     try:
         pyctrl.simulate("room", controller, settings, period=period, stop_time=365 * 86400, output=out)
