@@ -188,6 +188,23 @@ PYCTRL_SIM_API void pyctrl_sim_release_signals(void);
 /** Signals counted since pyctrl_sim_catch_signals() (repeats within 0.2 s count once). */
 PYCTRL_SIM_API int pyctrl_sim_signal_count(void);
 
+/** Seconds between the first and the second signal an orphaned run gets (pyctrl_sim_die_with_parent). */
+#define PYCTRL_SIM_ORPHAN_GRACE_S 5.0
+
+/**
+ * End this process (a supervised run) when its parent, pid `parent`, ends,
+ * even if it ends by SIGKILL and the controller ignores SIGTERM: SIGTERM
+ * (at once by PR_SET_PDEATHSIG on Linux with pdeathsig != 0, which is
+ * right only when the thread that forked lives as long as its process;
+ * else within 0.1 s), SIGTERM again after grace_s (the hard stop, which
+ * finishes the output file), SIGKILL one second later.  A thread with
+ * every signal blocked watches the parent.  Call in the child right after
+ * fork(); grace_s < 0 or NaN means PYCTRL_SIM_ORPHAN_GRACE_S.  Returns 0
+ * (watching), 1 (the parent is already gone: exit now), or -1 (no thread
+ * could be started).
+ */
+PYCTRL_SIM_API int pyctrl_sim_die_with_parent(long parent, double grace_s, int pdeathsig);
+
 /**
  * Finish the output file of a run whose process (pid) died: its temporary
  * file (output + ".<pid>.tmp") loses a partial last row, gets a valid

@@ -26,6 +26,7 @@ add_library(pyctrl_sim SHARED
   writers.c
   signals.c
   forks.c
+  orphan.c
   paths.c
   ranges.c
   $<TARGET_OBJECTS:pyctrl_models>)

@@ -13,13 +13,15 @@
  * ended it, when and in which phase, finish the output file from the rows
  * on disk, and exit non-zero.  It passes signals on to the child once
  * each, and kills it if it has not stopped 5 s after the second (or at the
- * third).  PYCTRL_SIM_NO_SUPERVISOR=1 runs in one process.
+ * third).  If the supervisor itself is killed, the child gets SIGTERM,
+ * a second one 5 s later and then SIGKILL (orphan.c).
+ * PYCTRL_SIM_NO_SUPERVISOR=1 runs in one process.
  *
  * SPDX-License-Identifier: BSD-3-Clause
  */
 /* sigaction and clock_gettime are POSIX, not C99. */
 #define _POSIX_C_SOURCE 200809L
-/* strsignal, prctl */
+/* strsignal */
 #define _GNU_SOURCE
 
 #include "pyctrl_sim.h"
@@ -31,7 +33,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
-#include <sys/prctl.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -173,10 +174,11 @@ static int supervise(const char *model, const char *controller, const char *outp
         return -1;
     }
     if (pid == 0) {
-        /* The child dies with its supervisor (stopping cleanly): no orphan
-         * goes on writing after a kill -9 of the process the user knows. */
-        prctl(PR_SET_PDEATHSIG, SIGTERM);
-        if (getppid() != parent) {
+        /* The child dies with its supervisor: no orphan goes on writing
+         * after a kill -9 of the process the user knows, even under a
+         * controller that ignores SIGTERM (SIGTERM, the second after
+         * PYCTRL_SIM_ORPHAN_GRACE_S, then SIGKILL: orphan.c). */
+        if (pyctrl_sim_die_with_parent((long)parent, PYCTRL_SIM_ORPHAN_GRACE_S, 1) == 1) {
             _exit(EXIT_INTERRUPTED);
         }
         *shared = pr;

@@ -12,9 +12,9 @@ stale result never looks current.
 
 Signals: SIGINT and SIGTERM are passed on to the child, which stops as the unsupervised command
 does (the first at the next sample, a second at once); a third, or a child still running 5 s after
-the second, is killed.
+the second, is killed.  If this process is killed, the child gets SIGTERM, a second one 5 s later and
+then SIGKILL (:func:`_die_with_parent`).
 """
-import ctypes
 import mmap
 import os
 import signal
@@ -35,13 +35,15 @@ def _where(progress) -> str:
     return f"{what} t={progress.time:.17g} s" if at else f"{what} (t={progress.time:.17g} s)"
 
 
-def _die_with_parent(parent: int) -> None:
-    # Linux prctl(PR_SET_PDEATHSIG, SIGTERM): no orphan goes on writing after a kill -9 of this process.
-    try:
-        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM, 0, 0, 0)
-    except (AttributeError, OSError):
-        pass
-    if os.getppid() != parent:
+#: Seconds between the first and the second SIGTERM an orphaned run gets (PYCTRL_SIM_ORPHAN_GRACE_S).
+ORPHAN_GRACE_S = 5.0
+
+
+def _die_with_parent(lib, parent: int) -> None:
+    """No orphan goes on writing after a kill -9 of this process, even under a controller that ignores
+    SIGTERM: libpyctrl_sim's watcher thread (csrc/sim/orphan.c) sends SIGTERM (PR_SET_PDEATHSIG), a
+    second one ORPHAN_GRACE_S later (the hard stop, which finishes the output), then SIGKILL."""
+    if lib.pyctrl_sim_die_with_parent(parent, ORPHAN_GRACE_S, 1) == 1:
         os._exit(_EXIT_INTERRUPTED)
 
 
@@ -62,7 +64,7 @@ def supervised(run, *, model: str, controller: str, output) -> int:
     if pid == 0:
         status = _EXIT_FAILED
         try:
-            _die_with_parent(parent)
+            _die_with_parent(lib, parent)
             lib.pyctrl_sim_set_progress(progress)
             signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
             status = run()

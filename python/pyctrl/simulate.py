@@ -51,6 +51,7 @@ typedef struct pyctrl_sim_progress {
 } pyctrl_sim_progress;
 void pyctrl_sim_set_progress(pyctrl_sim_progress *progress);
 long pyctrl_sim_recover_output(const char *output, long pid, double *t_last);
+int pyctrl_sim_die_with_parent(long parent, double grace_s, int pdeathsig);
 """
 
 #: pyctrl_sim_run's status for a run stopped by pyctrl_sim_request_stop() or a signal.

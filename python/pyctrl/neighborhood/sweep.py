@@ -18,8 +18,10 @@ one worker marks only that run failed, in its error.json (exit code or signal, t
 simulation time and phase from libpyctrl_sim's progress record, and the Python stack that
 faulthandler printed), while the others go on.  A run longer than
 ``run_timeout`` is killed and marked so.  Workers die with the sweep (PR_SET_PDEATHSIG on
-Linux, and a thread that watches the parent pid).  ``OUT/.sweep.lock``, an flock that the
-kernel releases however the sweep ends, refuses a second sweep on the same folder.
+Linux, a Python thread that watches the parent pid, and libpyctrl_sim's watcher thread, which
+needs no GIL and ends the worker by SIGKILL 3 s after the parent went, whatever its controller
+does).  ``OUT/.sweep.lock``, an flock that the kernel releases however the sweep ends, refuses a
+second sweep on the same folder.
 SIGINT or SIGTERM stop a sweep within a fraction of a second: the workers are killed, the
 finished runs are kept and :class:`SweepInterrupted` carries their rows; a second signal
 ends the process at once.  With ``dask``, each Dask task starts the same isolated worker on
@@ -507,6 +509,10 @@ class hold:
 
 # --------------------------------------------------------------------------- workers
 
+#: Seconds between the first and the second SIGTERM that an orphaned worker gets from libpyctrl_sim's
+#: watcher before its SIGKILL (a sweep's workers also have PR_SET_PDEATHSIG = SIGKILL).
+_ORPHAN_GRACE_S = 2.0
+
 _WORKER_CODE = "from pyctrl.neighborhood.sweep import _worker_main; _worker_main()"
 
 
@@ -514,6 +520,20 @@ def _die_with_parent(parent_pid, pdeathsig):
     """End this worker when the sweep that started it ends, however it ends."""
     import threading
 
+    # The watcher that needs neither the GIL nor the controller's signal handlers (a controller stuck
+    # in C, or one that ignores SIGTERM): libpyctrl_sim's thread (csrc/sim/orphan.c) sends SIGTERM,
+    # again after _ORPHAN_GRACE_S, then SIGKILL.  Not by PR_SET_PDEATHSIG: that one is set below.
+    try:
+        import ctypes
+
+        from .. import _paths
+
+        watch = ctypes.CDLL(str(_paths.libpyctrl_sim_path())).pyctrl_sim_die_with_parent
+        watch.argtypes, watch.restype = [ctypes.c_long, ctypes.c_double, ctypes.c_int], ctypes.c_int
+        if watch(parent_pid, _ORPHAN_GRACE_S, 0) == 1:
+            os._exit(_EXIT_ORPHAN)
+    except (OSError, AttributeError, ValueError):
+        pass  # the Python thread below still watches
     if pdeathsig and sys.platform.startswith("linux"):
         import ctypes
         try:  # PR_SET_PDEATHSIG = 1: the kernel sends SIGKILL when the parent thread ends
@@ -523,7 +543,7 @@ def _die_with_parent(parent_pid, pdeathsig):
     if os.getppid() != parent_pid:  # the parent died before prctl took effect
         os._exit(_EXIT_ORPHAN)
 
-    def watch():  # elsewhere (and as a second line): poll the parent pid
+    def watch():  # elsewhere (and at once when it gets the GIL): poll the parent pid
         while True:
             time.sleep(0.5)
             if os.getppid() != parent_pid:
