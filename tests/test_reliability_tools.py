@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from children import default_signals
 from pyctrl import _paths
 
 try:
@@ -131,7 +132,7 @@ def test_ctrl_c_stops_simulate_cleanly(tmp_path, controller, settings, period):
         pytest.skip(f"libpyctrl_sim not built: {e}")
     out = tmp_path / "year.csv"
     p = subprocess.run([sys.executable, "-c", INTERRUPT, str(out), controller, settings, str(period), "1.0"],
-                       cwd=tmp_path, capture_output=True, text=True, timeout=120)
+                       cwd=tmp_path, capture_output=True, text=True, timeout=120, preexec_fn=default_signals)
     assert p.returncode == 0, p.stderr[-3000:]
     lines = p.stdout.split("\n")
     got = [ln for ln in lines if ln.startswith(("INTERRUPTED", "COMPLETED"))]

@@ -20,6 +20,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from children import default_signals
+
 REPO = Path(__file__).resolve().parent.parent
 WEEK = 604800
 PERIOD = 900
@@ -401,7 +403,8 @@ def test_signal_stops_cleanly(cwd, tmp_path, controllers, sig, ext):
     out = tmp_path / f"slow.{ext}"
     # The .mat file only appears at the end, so for it wait 2 s instead.
     p = subprocess.Popen([str(SIM), *map(str, room_args(out, "simcli_ctrl:Slow", 60, WEEK))], cwd=cwd,
-                         env=_env([controllers]), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         env=_env([controllers]), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=default_signals)
     try:
         deadline = time.monotonic() + 30
         while time.monotonic() < deadline:

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from children import default_signals
 from pyctrl import _paths
 
 M = "pyctrl_fixtures.misbehave:"
@@ -69,7 +70,8 @@ def _wait_for(marker, p, seconds=60):
 
 def _signalled(cmd, marker, signals, cwd, gap=0.5):
     """Start cmd, send signals once the marker exists; (returncode, stderr, seconds from the last signal)."""
-    p = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=default_signals)
     try:
         _wait_for(marker, p)
         for i, sig in enumerate(signals):
@@ -134,7 +136,8 @@ SIMULATE = textwrap.dedent('''
 def test_ctrl_c_interrupts_a_looping_controller_in_simulate(tmp_path):
     out, marker = tmp_path / "r.csv", tmp_path / "spinning"
     cmd = [sys.executable, "-c", SIMULATE, M + "Spins", str(marker), str(out)]
-    p = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=default_signals)
     try:
         _wait_for(marker, p)
         p.send_signal(signal.SIGINT)
@@ -223,7 +226,8 @@ def test_segfaulting_controller_under_pyctrl_simulate_is_named_with_target_and_t
 def test_second_signal_stops_pyctrl_simulate_hard(tmp_path):
     out, marker = tmp_path / "r.mat", tmp_path / "stubborn"
     args, env = _simulate_cli(out, M + "IgnoresInterrupt", {"marker": str(marker)})
-    p = subprocess.Popen(args, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    p = subprocess.Popen(args, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                         preexec_fn=default_signals)
     try:
         _wait_for(marker, p)
         p.send_signal(signal.SIGTERM)

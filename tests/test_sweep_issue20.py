@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from children import default_signals
 from pyctrl import _profiles
 from pyctrl.errors import SettingsError
 from pyctrl.neighborhood import run as nbh_run
@@ -248,7 +249,7 @@ WATCHDOG = textwrap.dedent("""
 
 def test_n0_the_watchdog_ends_a_sweep_whose_orderly_stop_does_not_come(tmp_path):
     p = subprocess.Popen([sys.executable, "-c", WATCHDOG, str(tmp_path), DAY], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True)
+                         stderr=subprocess.PIPE, text=True, preexec_fn=default_signals)
     assert p.stdout.readline().strip() == "ready"
     time.sleep(1.0)  # into execute's planning or the stuck preparation
     t0 = time.monotonic()
@@ -338,7 +339,7 @@ def test_n3_a_stopped_dask_sweep_ends_its_running_tasks_before_it_exits(scenario
         p = subprocess.Popen([sys.executable, "-m", "pyctrl.cli", "neighborhood", "sweep", "--periods", DAY,
                               "--strategies", f"{FAULTS}:Hang", "--seed", str(SEED), "--no-progress",
                               "--dask", cluster.scheduler_address, "--output", str(tmp_path)],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=default_signals)
         deadline = time.monotonic() + PATIENCE_S * 2
         while not pid_file.exists():
             assert p.poll() is None, p.stderr.read()

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pytest
 
+from children import default_signals
 from pyctrl import _atomic
 from pyctrl.cli import main
 from pyctrl.neighborhood import run as nbh_run
@@ -64,7 +65,8 @@ def start_sweep(out, strategies, pid_file, *extra):
     return subprocess.Popen([sys.executable, "-m", "pyctrl.cli", "neighborhood", "sweep", "--periods", DAY,
                              "--strategies", strategies, "--seed", str(SEED), "--no-progress", "--output", str(out),
                              *extra],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                            preexec_fn=default_signals)
 
 
 def wait_for(predicate, what, proc=None):
