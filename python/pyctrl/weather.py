@@ -46,6 +46,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _pvlib
 from .errors import SettingsError
 
 __all__ = ["Weather", "RadiationTiming", "RadiationTimingWarning", "BUNDLED", "bundled", "radiation_timing", "read",
@@ -642,7 +643,7 @@ def synthetic(start_day: int = 1, days: int = 365, seed: int = 0, latitude: floa
         raise SettingsError(f"pyctrl.weather.synthetic: time_zone must be a whole number of hours, got {time_zone}")
     stamps = pd.Timestamp("2019-01-01", tz=tz) + pd.to_timedelta(t - 1800.0, unit="s")  # 2019: not a leap year
     loc = pvlib.location.Location(latitude, longitude, tz=tz)
-    clear = loc.get_clearsky(stamps, model="ineichen")
+    clear = _pvlib.clearsky_ineichen(loc, stamps)
     zenith = loc.get_solarposition(stamps)["apparent_zenith"]
 
     rng = np.random.default_rng(seed)

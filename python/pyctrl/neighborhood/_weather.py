@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import _pvlib
 from .. import weather as _w
 from ..errors import SettingsError
 
@@ -112,17 +113,17 @@ def synthetic_table(latitude=UCCLE[0], longitude=UCCLE[1]):
     times = pd.DatetimeIndex(times).tz_localize("UTC")
     loc = pvlib.location.Location(latitude, longitude, tz="UTC")
     sun = loc.get_solarposition(times)
-    cs = loc.get_clearsky(times, model="ineichen", solar_position=sun)
+    cs = _pvlib.clearsky_ineichen(loc, times, solar_position=sun)
     rng = np.random.default_rng(2011)
     kc_day = np.clip(rng.beta(2.6, 1.0, 365), 0.1, 1.0)
     ghi = cs["ghi"].to_numpy() * np.repeat(kc_day, 24)
-    split = pvlib.irradiance.erbs(ghi, sun["zenith"].to_numpy(), times)
+    split = pvlib.irradiance.erbs(ghi, sun["zenith"].to_numpy(), _pvlib.day_of_year(times))
     day = hours // 24
     hour_end = (hours + 1) % 24
     T = 10.5 - 7.0 * np.cos(2 * math.pi * (day - 19) / 365.0) \
         + 3.5 * np.cos(2 * math.pi * (hour_end - 15) / 24.0)
-    return _w.Weather((hours + 1) * 3600.0, T, ghi, np.nan_to_num(split["dni"].to_numpy()),
-                      np.nan_to_num(split["dhi"].to_numpy()), float(latitude), float(longitude), tz,
+    return _w.Weather((hours + 1) * 3600.0, T, ghi, np.nan_to_num(np.asarray(split["dni"], dtype=float)),
+                      np.nan_to_num(np.asarray(split["dhi"], dtype=float)), float(latitude), float(longitude), tz,
                       wind=np.full(HOURS, SYNTHETIC_WIND))
 
 

@@ -25,6 +25,7 @@ panels (IDEAS' reference panel), at least one panel.
 """
 import numpy as np
 
+from .. import _pvlib
 from ._weather import HOURS
 
 TILT_DEG = 34.0
@@ -61,7 +62,7 @@ def hourly(weather, tilt=TILT_DEG, azimuth=AZIMUTH_DEG):
     times, sun = _sun(weather)
     zen = sun["apparent_zenith"].to_numpy()
     azi = sun["azimuth"].to_numpy()
-    dni_extra = pvlib.irradiance.get_extra_radiation(times).to_numpy()
+    dni_extra = np.asarray(pvlib.irradiance.get_extra_radiation(_pvlib.day_of_year(times)), dtype=float)
     airmass = pvlib.atmosphere.get_relative_airmass(zen)
     # Mid-hour temperature for the hour mean: between the hour's start and end points.
     t_mid = weather.temperature_at(np.arange(HOURS) * 3600.0 + 1800.0)
