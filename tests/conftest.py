@@ -61,3 +61,15 @@ def pyctrl_child_env(**extra):
     env = child_env()
     env.update(extra)
     return env
+
+
+@pytest.fixture
+def record_result(request, record_testsuite_property):
+    """``record_result(name, value)``: a figure of this test into the JUnit report (tools/test.sh's
+    build/test-reports/*.xml), as ``<property name="<test id>::<name>" value="...">`` of its suite.
+
+    ``record_property`` writes per-test properties, which the default ``junit_family=xunit2`` does
+    not allow: pytest drops them with a warning.  Suite properties are valid xunit2."""
+    def record(name, value):
+        record_testsuite_property(f"{request.node.nodeid}::{name}", value)
+    return record

@@ -220,7 +220,7 @@ def test_same_samples(case):
     assert np.array_equal(t_m, t_c)
 
 
-def test_commands_identical_but_for_counted_one_sample_shifts(case, record_property):
+def test_commands_identical_but_for_counted_one_sample_shifts(case, record_result):
     y_m, y_c = block(case["m"], "dhw_cmd"), block(case["c"], "dhw_cmd")
     rows = compared_rows(case)
     if rows < len(y_c):
@@ -247,8 +247,8 @@ def test_commands_identical_but_for_counted_one_sample_shifts(case, record_prope
     print(f"{case['name']}: {same} of {y_c.size} commands identical, {total} switchings, "
           f"{by.count(1)} shifted by one sample, {len(by) - by.count(1)} by more "
           f"({', '.join(str(x) for x in sorted(x for x in by if x > 1)) or 'none'})")
-    record_property("switchings", total)
-    record_property("shifted", shifted)
+    record_result("switchings", total)
+    record_result("shifted", shifted)
     assert not bad, f"{case['name']}: commands differ beyond shifted switchings: " + "; ".join(bad[:5])
     assert shifted <= MAX_SHIFTED * total, f"{case['name']}: {shifted} of {total} switchings shifted"
 

@@ -168,7 +168,7 @@ def at_samples(omc_mat, c_mat):
     return {k: m[k][last] for k in NAMES}, c
 
 
-def test_heater_commands_identical_and_temperatures_close(twin, record_property):
+def test_heater_commands_identical_and_temperatures_close(twin, record_result):
     m, c = at_samples(twin["omc_mat"], twin["c_mat"])
     for z in ZONES:
         y_m, y_c = m[f"y{z}"], c[f"y{z}"]
@@ -180,9 +180,9 @@ def test_heater_commands_identical_and_temperatures_close(twin, record_property)
                                   f"first at t={c['time'][differ[0]]:g} s")
     dT = max(float(np.max(np.abs(m[f"T{z}"] - c[f"T{z}"]))) for z in ZONES)
     print(f"{twin['cls']}: {len(c['time'])} samples, y identical, max |dT| = {dT:.2e} K")
-    record_property("max_dT_K", dT)
+    record_result("max_dT_K", dT)
     for k, v in twin["times"].items():
-        record_property(k, v)
+        record_result(k, v)
     assert dT <= T_TOL, f"{twin['cls']}: zone air temperatures differ by up to {dT:.3g} K (> {T_TOL:g} K)"
 
 
