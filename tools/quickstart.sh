@@ -35,8 +35,9 @@ periods=${PYCTRL_PERIODS:-winter,summer,peak-spring,peak-summer}
 say "case study: every strategy family in $periods, seed 0 only, rules at dT = 2, 6, 10 K, MPC k = 0 and 8, weather $weather"
 pyctrl neighborhood sweep --seed 0 --delta-ts 2,6,10 --ks 0,8 --periods "$periods" --weather "$weather" \
   --output "$out/case_study"
-# The day plot shows the reference's first day of the spring window chosen by over-production
-# (where its inverters trip), else of the first window run.
+# The day plot shows the day of the highest feeder voltage (plot-day's default: where inverters
+# trip) of the reference's run in the spring window chosen by over-production, else in the first
+# window run.
 day_run=$(ls -d "$out"/case_study/peak-spring*/Reference 2>/dev/null | head -n 1)
 if [ -z "$day_run" ]; then
   day_run=$(ls -d "$out"/case_study/*/Reference 2>/dev/null | head -n 1)

@@ -69,13 +69,17 @@ def plot_day(run_dir, output, day=None, title=None):
     ax[1].plot(hours, P_avail, color="tab:orange", lw=1, ls="--", label="PV available")
     ax[1].plot(hours, P_pv, color="tab:orange", lw=1.5, label="PV injected")
     ax[1].plot(hours, P_use, color="tab:gray", lw=1, label="heat pumps + households")
-    ax2 = ax[1].twinx()
-    ax2.step(hours, (on < 0.5).sum(axis=1), where="post", color="tab:red", lw=0.8, alpha=0.7)
-    ax2.set_ylabel("inverters tripped", color="tab:red")
-    ax2.set_ylim(0, max(1, int((on < 0.5).sum(axis=1).max())) * 1.1)
-    from matplotlib.ticker import MaxNLocator
+    tripped = (on < 0.5).sum(axis=1)
+    if tripped.max() > 0:
+        ax2 = ax[1].twinx()
+        ax2.step(hours, tripped, where="post", color="tab:red", lw=0.8, alpha=0.7)
+        ax2.set_ylabel("inverters tripped", color="tab:red")
+        ax2.set_ylim(0, int(tripped.max()) * 1.1)
+        from matplotlib.ticker import MaxNLocator
 
-    ax2.yaxis.set_major_locator(MaxNLocator(integer=True))  # a count of inverters: no fractions
+        ax2.yaxis.set_major_locator(MaxNLocator(integer=True))  # a count of inverters: no fractions
+    else:  # no axis of zeros: the legend says it
+        ax[1].plot([], [], " ", label="no inverter tripped this day")
     ax[1].set_ylabel("power, all dwellings (kW)")
     ax[1].legend(fontsize=7, loc="upper left")
     ax[2].plot(hours, T_top, color="tab:green", lw=0.5, alpha=0.5)

@@ -1117,8 +1117,12 @@ def _execute(cases, periods, out, seeds, weather, plant, warmup_days, window_hou
         periods_of = {}
         for _, period, s, *_ in planned:
             periods_of.setdefault(s, {})[period] = None
+        t_prep = time.monotonic()
+        _tell(progress, f"scenarios of {len(periods)} window(s) x {len(seeds)} seed(s): "
+                        "checked or made (seconds when cached; PV sizing about a minute per new seed and weather)")
         scenarios = _prepare(seeds, {s: list(v) for s, v in periods_of.items()}, out / "scenarios", weather,
                              {}, workers if client is None else 1, warmup_days, plant, stop)
+        _tell(progress, f"scenarios ready in {time.monotonic() - t_prep:.0f} s")
         for case, period, s, key, d, identity in planned:
             stop.check()
             done, why = _completed(case, period, seed_dir(out, s, seeds), s, weather, key, plant,
@@ -1133,9 +1137,13 @@ def _execute(cases, periods, out, seeds, weather, plant, warmup_days, window_hou
             if _wants_identification(case):
                 identify_of.setdefault(s, {})[period] = None
         if identify_of:  # the fits then sit in their caches for the workers, which only read them
+            t_prep = time.monotonic()
+            _tell(progress, f"the MPC's plant model for {sum(len(v) for v in identify_of.values())} window(s): "
+                            "identified or read from the cache (a 7-day run each when new)", bar)
             _prepare(seeds, {s: list(v) for s, v in identify_of.items()}, out / "scenarios", weather,
                      {s: list(v) for s, v in identify_of.items()}, workers if client is None else 1,
                      warmup_days, plant, stop)
+            _tell(progress, f"the MPC's plant models ready in {time.monotonic() - t_prep:.0f} s", bar)
         if plant == "modelica" and todo and client is None:
             # One compile (minutes) here, not one per worker racing for the cache.
             from . import modelica_plant
@@ -1303,6 +1311,17 @@ def _stop_dask_runs(client, futures, token, rows, bar):
             bar.update(row)
 
 
+def _tell(progress, text, bar=None):
+    """One line on stderr about a phase of the sweep (when ``progress``), through the bar if there is one."""
+    if not progress:
+        return
+    line = f"pyctrl neighborhood sweep: {text}"
+    if bar is not None and bar.bar is not None:
+        bar.bar.write(line, file=sys.stderr)
+    else:
+        print(line, file=sys.stderr, flush=True)
+
+
 class _Progress:
     """Runs done, runs failed and the time left, on one line (tqdm if available)."""
 
@@ -1409,6 +1428,11 @@ def corrected_consumption(row, ref, per_mode=None):
 
 # --------------------------------------------------------------------------- results
 
+#: The files a sweep writes into its output folder beside the run folders: the summary table (CSV and
+#: Markdown) and one loss-benefit plot per period (README's quick start names them; a test checks).
+SUMMARY_CSV, SUMMARY_MD = "summary.csv", "summary.md"
+LOSS_BENEFIT_PNG = "loss_benefit_{period}.png"
+
 SUMMARY_COLUMNS = (("strategy", "period", "seed", "plant", "label", "number", "target", "key") + METRIC_KEYS
                    + tuple(f"mpc_{k}" for k in MPC_ROW_KEYS)
                    + ("consumption_corrected_kwh", "x", "x_uncorrected", "x_mean_cop", "x_correction", "x_basis",
@@ -1440,13 +1464,13 @@ def write_summary(rows, out):
     w.writeheader()
     for r in rows:
         w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in SUMMARY_COLUMNS})
-    with _atomic.replacing(out / "summary.csv", "w", newline="") as f:
+    with _atomic.replacing(out / SUMMARY_CSV, "w", newline="") as f:
         f.write(buf.getvalue())
     shown = SUMMARY_SHOWN
     lines = ["| " + " | ".join(_SHOWN_TITLES.get(k, k) for k in shown) + " |", "|" + "---|" * len(shown)]
     for r in rows:
         lines.append("| " + " | ".join(_fmt(r.get(k), k).replace("|", "/") for k in shown) + " |")
-    _atomic.write_text(out / "summary.md", "\n".join(lines) + "\n")
+    _atomic.write_text(out / SUMMARY_MD, "\n".join(lines) + "\n")
 
 
 def _fmt(v, key):
@@ -1468,17 +1492,34 @@ COLOURS = {"Reference": "black", "Clock_DHW": "tab:orange", "VGrid_var": "tab:gr
 #: Marker and size per family: MPC12 and MPC24 often land on the same spot (the same plans over
 #: the part of the horizon that matters), so MPC12 is a larger open ring around MPC24's dot and
 #: neither hides the other.
-MARKERS = {"MPC12": dict(marker="o", s=110, facecolors="none", linewidths=1.6),
-           "MPC24": dict(marker="o", s=40), "Clock_DHW": dict(marker="s", s=50), "VGrid_var": dict(marker="D", s=45)}
+#: Markers chosen so that no point hides another where two coincide (issue 25: the reference sat
+#: under VGrid_var's points): Clock_DHW and MPC12 are outlines, the filled ones are drawn smaller
+#: above larger (MPC24's dot over VGrid_var's diamond), and the built-in reference is a black cross
+#: above all of them.  ZORDERS gives that order; points are never moved.
+MARKERS = {"Reference": dict(marker="+", s=170, linewidths=2.0),
+           "MPC12": dict(marker="o", s=120, facecolors="none", linewidths=1.6),
+           "Clock_DHW": dict(marker="s", s=75, facecolors="none", linewidths=1.6),
+           "VGrid_var": dict(marker="D", s=55), "MPC24": dict(marker="o", s=28)}
+ZORDERS = {"VGrid_var": 3.0, "MPC24": 3.5, "Clock_DHW": 4.0, "MPC12": 4.0, "Reference": 5.0}
 
 
 def _marker(strategy, colour):
     m = dict(MARKERS.get(strategy, dict(marker="o", s=60)))
     if m.get("facecolors") == "none":
         m["edgecolors"] = colour
+    elif m["marker"] in ("+", "x", "1", "2", "3", "4", "|", "_"):  # line markers: no edge to draw
+        m["color"] = colour
     else:
         m.update(color=colour, edgecolor="white")
     return m
+
+
+def _style(r, colour):
+    """The marker keywords and z-order of row ``r``'s point (the built-in reference by its flag)."""
+    key = "Reference" if r.get("reference") else r["strategy"]
+    if key == "Reference" and not r.get("reference"):
+        key = "user"  # a user's controller that happens to be called Reference
+    return dict(zorder=ZORDERS.get(key, 3.0), **_marker(key, colour))
 
 
 #: Offsets (points) tried in turn for a point's label: right, then above, below, left.
@@ -1511,13 +1552,18 @@ def place_labels(ax, items, fontsize):
         area = (box[2] - box[0]) * (box[3] - box[1])
         return 10.0 * (area - overlap(box, inside))
 
+    gap = 0.4 * fontsize * px  # labels that only touch read as one ("2" and "8" as "28")
+
+    def padded(b):
+        return (b[0] - gap, b[1] - gap, b[2] + gap, b[3] + gap)
+
     for (x, y, text, colour), (X, Y) in zip(items, points):
         w, h = 0.62 * fontsize * len(text) * px, 1.25 * fontsize * px
         best = None
         for dx, dy in _LABEL_OFFSETS:
             x0 = X + dx * px if dx >= 0 else X + dx * px - w
             box = (x0, Y + dy * px, x0 + w, Y + dy * px + h)
-            cost = sum(overlap(box, b) for b in placed) + outside(box)
+            cost = sum(overlap(padded(box), b) for b in placed) + outside(box)
             if best is None or cost < best[0]:
                 best = (cost, dx, dy, box)
             if cost == 0:
@@ -1543,12 +1589,21 @@ def _loss_share_axis(ax, pts):
     return f
 
 
+def y_axis_title(pts):
+    """The loss-benefit plot's y axis, in the words of what its runs measured: "curtailment +
+    ohmic losses", or only "ohmic losses" when no run of the plot curtailed any PV."""
+    curtailed = any(_finite(r.get("pv_curtailed_kwh")) and r["pv_curtailed_kwh"] > 0 for r in pts)
+    if curtailed:
+        return "y: reduction of curtailment + ohmic losses (% of ref. use)"
+    return "y: reduction of ohmic losses (% of ref. use; no run curtailed PV)"
+
+
 def plot(rows, out):
     """One PNG per period, OUT/loss_benefit_<period>.png: left, the loss-benefit space (y on the
     paper's axis, % of the reference's use, on the left; the same cut as a share of the
     reference's losses on the right-hand axis, or beside each point when the rows are of
     several seeds); right, comfort against the net saving: each run's unmet DHW energy (kWh
-    below 45 degC), with its cold draws beside it."""
+    below 45 degC), with its cold draws beside it.  No point hides another (:data:`MARKERS`)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -1571,8 +1626,8 @@ def plot(rows, out):
                 colour = "tab:purple"  # a user's controller that happens to be called Reference
             lab = r["strategy"] if r["strategy"] not in seen else None
             seen.add(r["strategy"])
-            z = 4 if r.get("reference") else 3  # the origin of both axes stays visible
-            ax.scatter(100 * r["x"], 100 * r["y"], label=lab, zorder=z, **_marker(r["strategy"], colour))
+            style = _style(r, colour)
+            ax.scatter(100 * r["x"], 100 * r["y"], label=lab, **style)
             text = "" if r.get("number") is None else f"{r['number']:g}"
             if one_map is None and r.get("y_loss_share") is not None and not r.get("reference"):
                 text += f" ({100 * r['y_loss_share']:+.0f} % of losses)"
@@ -1580,30 +1635,33 @@ def plot(rows, out):
                 left_labels.append((100 * r["x"], 100 * r["y"], text.strip(), colour))
             unmet = r.get("dhw_unmet_kwh")
             if _finite(unmet):
-                cx.scatter(100 * (r["y"] - r["x"]), unmet, zorder=z, **_marker(r["strategy"], colour))
+                cx.scatter(100 * (r["y"] - r["x"]), unmet, **style)
                 draws = r.get("dhw_cold_draws")
                 right_labels.append((100 * (r["y"] - r["x"]), unmet,
                                      ("" if r.get("number") is None else f"{r['number']:g}: ")
                                      + ("" if draws is None else f"{draws:g} cold"), colour))
         ax.set_xlabel("x: relative increase of electricity use (% of reference use)")
-        ax.set_ylabel("y: reduction of curtailment + ohmic losses (% of ref. use)")
+        ax.set_ylabel(y_axis_title(pts))
         ax.set_title(f"Loss-benefit space, {period}")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, loc="best")
         ref = next((r for r in pts if r.get("reference")), None)
         if ref is not None and _finite(ref.get("dhw_unmet_kwh")):
             cx.axhline(ref["dhw_unmet_kwh"], color="black", ls=":", lw=1, label="reference's unmet DHW")
-            cx.legend(fontsize=8, loc="best")
         cx.axvline(0.0, color="0.6", ls="--", lw=1)
         cx.set_xlabel("net saving y - x (% of reference use)")
         cx.set_ylabel("unmet DHW energy (kWh below 45 degC), all dwellings")
         cx.set_title("comfort: lower is better; cold draws beside each point")
         cx.grid(alpha=0.3)
         cx.margins(x=0.14, y=0.08)  # room for the labels of the outermost points
-        fig.tight_layout()
+        # One legend for both panels, below them: a legend box inside an axes can cover a point.
+        handles, names = ax.get_legend_handles_labels()
+        more = cx.get_legend_handles_labels()
+        fig.legend(handles + more[0], names + more[1], loc="lower center", ncol=len(names) + len(more[1]),
+                   fontsize=8, frameon=False)
+        fig.tight_layout(rect=(0, 0.05, 1, 1))
         place_labels(ax, left_labels, 8)
         place_labels(cx, right_labels, 7)
-        path = Path(out) / f"loss_benefit_{period}.png"
+        path = Path(out) / LOSS_BENEFIT_PNG.format(period=period)
         try:
             _atomic.savefig(fig, path, dpi=110)
         finally:
