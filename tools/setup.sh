@@ -16,6 +16,10 @@ VENV=${PYCTRL_VENV:-$PYCTRL_ROOT/.venv}
 PYTHON=${PYCTRL_BASE_PYTHON:-python3}
 DRY_RUN=${PYCTRL_SETUP_DRY_RUN:-0}
 say() { printf '\033[1m[pyctrl]\033[0m %s\n' "$*" >&2; }
+# A line when each step starts, and one with its duration when it ends.
+_step_name="" _step_start=0
+step() { _step_name=$1; _step_start=$SECONDS; say "$1"; }
+step_done() { say "  done in $((SECONDS - _step_start)) s: ${_step_name%% (*}"; }
 dry() { [ "$DRY_RUN" = 1 ]; }
 check() { dry && say "check: $*"; return 0; }   # the decisions, told in a dry run
 
@@ -27,15 +31,17 @@ apt_update() {   # once per run, and only when something is to be installed
     command -v sudo >/dev/null || { say "packages are missing, but this is not root and there is no sudo: install them (see below), then run again"; exit 1; }
     SUDO=sudo
   fi
-  $SUDO apt-get update -qq
+  say "apt-get update (package lists from the Debian/Ubuntu mirrors; about 30 MB, under a minute)"
+  $SUDO apt-get update -q
   _apt_updated=1
 }
 apt_install() {
   [ $# -gt 0 ] || return 0
   if dry; then say "dry run: would apt-get install $*"; return 0; fi
-  say "installing Debian packages: $*"
+  step "installing Debian packages: $* (from the apt mirrors; 1-5 min, apt prints each package)"
   apt_update
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "$@" >/dev/null
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "$@"
+  step_done
 }
 # The first of these package names that apt knows: python3.11-venv on Debian 12, python3.12-venv
 # on Ubuntu 24.04, for the interpreter's own version (python3-venv is the default version's, so
@@ -105,18 +111,51 @@ if [ -x "$VENV/bin/python" ] && "$VENV/bin/python" -m pip --version >/dev/null 2
 elif dry; then
   say "dry run: would create the virtual environment $VENV"
 else
-  say "creating the virtual environment $VENV"
+  step "creating the virtual environment $VENV (a few seconds)"
   "$PYTHON" -m venv "$VENV"
+  step_done
 fi
 if dry; then
   say "dry run: would pip install ${PYCTRL_ROOT}[test,plot] into $VENV and build $PYCTRL_ROOT/build with CMake"
   # shellcheck disable=SC2317  # 'exit' when run, 'return' when sourced
   return 0 2>/dev/null || exit 0
 fi
-say "installing pyctrl into $VENV (pip install .)"
-"$VENV/bin/python" -m pip install -q --disable-pip-version-check "${PYCTRL_ROOT}[test,plot]"
+# 4. pyctrl into the venv.  Skipped when the venv holds the install of exactly these sources: a
+#    stamp in the venv records a hash of every file the wheel is built from (pyproject.toml, the
+#    CMake files, csrc/, python/, modelica/) and of the interpreter; any change reinstalls.
+install_inputs_hash() {
+  ( cd "$PYCTRL_ROOT" && {
+      "$VENV/bin/python" -c 'import sys; print(sys.version)'
+      find pyproject.toml CMakeLists.txt csrc python modelica -type f \
+        ! -name '*.pyc' ! -path '*/__pycache__/*' ! -path '*.egg-info/*' -print0 |
+        LC_ALL=C sort -z | xargs -0 sha256sum
+    } | sha256sum | cut -d' ' -f1 )
+}
+stamp="$VENV/.pyctrl-install-stamp"
+inputs=$(install_inputs_hash)
+if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$inputs" ] && "$VENV/bin/python" -c 'import pyctrl' 2>/dev/null; then
+  say "pyctrl in $VENV is the install of these sources (stamp $stamp): no pip install"
+else
+  rm -f "$stamp"
+  step "installing pyctrl and its dependencies into $VENV (pip install '.[test,plot]': the first time about 0.9 GB from PyPI and a compile of the C parts, 3-10 min; pip prints each package)"
+  "$VENV/bin/python" -m pip install --disable-pip-version-check --progress-bar off "${PYCTRL_ROOT}[test,plot]"
+  echo "$inputs" >"$stamp"
+  step_done
+fi
 
-say "building the C parts and tests in $PYCTRL_ROOT/build"
-cmake -S "$PYCTRL_ROOT" -B "$PYCTRL_ROOT/build" -DPython_EXECUTABLE="$VENV/bin/python" >/dev/null
-cmake --build "$PYCTRL_ROOT/build" -j "$(nproc)" >/dev/null
+# 5. The CMake build of the C parts and their tests.  Configured once (again only for another
+#    Python); 'cmake --build' itself reconfigures when a CMake file changed, and rebuilds only
+#    what changed.
+build="$PYCTRL_ROOT/build"
+configured_python=$(sed -n 's/^Python_EXECUTABLE:[A-Z]*=//p' "$build/CMakeCache.txt" 2>/dev/null || true)
+if [ "$configured_python" = "$VENV/bin/python" ]; then
+  say "CMake build in $build: configured already"
+else
+  step "configuring the CMake build in $build (a few seconds)"
+  cmake -S "$PYCTRL_ROOT" -B "$build" -DPython_EXECUTABLE="$VENV/bin/python" >/dev/null
+  step_done
+fi
+step "building the C parts and tests in $build (about 1 min the first time, seconds after; a line per file compiled)"
+cmake --build "$build" -j "$(nproc)" | { grep -E '^\[ *[0-9]+%\] (Building|Linking)' || true; }
+step_done
 export PATH="$VENV/bin:$PATH"

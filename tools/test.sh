@@ -10,8 +10,12 @@
 # (set by .ci/run), which makes that a failure.
 #
 # Each pytest stage writes a JUnit report to build/test-reports/ (.ci/run checks that tests ran).
+# Every stage runs even when one before it failed; the end is one table of the stages with their
+# result and duration, and the exit status is 1 if any failed.
 set -euo pipefail
+trap 'say "set-up failed (above): no test stage ran"' EXIT
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+trap - EXIT
 reports="$PYCTRL_ROOT/build/test-reports"
 mkdir -p "$reports"
 rm -f "$reports"/*.xml
@@ -29,14 +33,22 @@ run_pytest() {
   return "$rc"
 }
 
+# Every stage runs, whatever the ones before it gave (tools/stages.sh): the table at the end says
+# how each went, and the exit status is 1 if any failed.
+source "$PYCTRL_ROOT/tools/stages.sh"
+
 # omc, before any pytest: tests outside the OpenModelica stage may need it as well.
 omc_installer="$(dirname "$PYCTRL_ROOT")/shared/tools/openmodelica/install.sh"
-if [ -f "$omc_installer" ]; then
-  say "installing OpenModelica (omc) into $PYCTRL_ROOT/build/openmodelica"
+install_omc() {
   # The prefix must be absolute: install.sh checks omc from a temporary folder.
   omc_prefix=$(bash "$omc_installer" "$PYCTRL_ROOT/build/openmodelica")
-  export PATH="$omc_prefix/bin:$PATH"
-  export OPENMODELICALIBRARY="$omc_prefix/lib/omlibrary"
+}
+if [ -f "$omc_installer" ]; then
+  stage "OpenModelica install (build/openmodelica)" install_omc
+  if [ -n "${omc_prefix:-}" ]; then
+    export PATH="$omc_prefix/bin:$PATH"
+    export OPENMODELICALIBRARY="$omc_prefix/lib/omlibrary"
+  fi
 elif command -v omc >/dev/null; then
   say "OpenModelica: using $(command -v omc)"
 elif [ -n "${OPENMODELICAHOME:-}" ] && [ -x "$OPENMODELICAHOME/bin/omc" ]; then
@@ -49,27 +61,26 @@ else
   say "OpenModelica: no omc (no $omc_installer, none on PATH or in \$OPENMODELICAHOME/bin): its tests will skip"
 fi
 
-cd "$PYCTRL_ROOT/build"
-say "ctest"
-ctest --output-on-failure --no-tests=error
+run_ctest() { (cd "$PYCTRL_ROOT/build" && ctest --output-on-failure --no-tests=error); }
+stage "ctest (C tests)" run_ctest
 cd "$PYCTRL_ROOT"
-say "pytest"
-run_pytest tests -m "not openmodelica" --junitxml="$reports/pytest.xml" "$@"
+stage "pytest (not openmodelica)" run_pytest tests -m "not openmodelica" --junitxml="$reports/pytest.xml" "$@"
 
 # PyCtrl compiled and simulated by omc: every example's .mos script, the comparison with
 # pyctrl-sim, errors, several controllers, construct-destroy-construct (tests/test_omc.py
 # and every test marked openmodelica).
-say "OpenModelica stage"
-omc_start=$SECONDS
-run_pytest tests -m openmodelica --junitxml="$reports/openmodelica.xml" "$@"
-say "OpenModelica stage: $((SECONDS - omc_start)) s"
+stage "OpenModelica stage (pytest -m openmodelica)" \
+  run_pytest tests -m openmodelica --junitxml="$reports/openmodelica.xml" "$@"
 
 # The checks of issue 3: sanitizers, valgrind, fuzzing.  PYCTRL_QUICK=1 skips them.
 if [ "${PYCTRL_QUICK:-0}" != 1 ]; then
-  say "AddressSanitizer + UndefinedBehaviorSanitizer build and ctest"
-  bash "$PYCTRL_ROOT/tools/sanitize.sh"
-  say "valgrind memcheck"
-  bash "$PYCTRL_ROOT/tools/valgrind.sh"
-  say "fuzzing (${FUZZ_SECONDS:-60} s)"
-  FUZZ_SECONDS=${FUZZ_SECONDS:-60} bash "$PYCTRL_ROOT/tools/fuzz.sh"
+  stage "AddressSanitizer + UBSan build and ctest" bash "$PYCTRL_ROOT/tools/sanitize.sh"
+  stage "valgrind memcheck" bash "$PYCTRL_ROOT/tools/valgrind.sh"
+  stage "fuzzing (${FUZZ_SECONDS:-60} s)" env FUZZ_SECONDS="${FUZZ_SECONDS:-60}" bash "$PYCTRL_ROOT/tools/fuzz.sh"
+else
+  for s in "AddressSanitizer + UBSan build and ctest" "valgrind memcheck" "fuzzing"; do
+    not_run "$s" "PYCTRL_QUICK=1"
+  done
 fi
+
+stages_finish
