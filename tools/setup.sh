@@ -137,7 +137,7 @@ if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$inputs" ] && "$VENV/bin/python" -c
   say "pyctrl in $VENV is the install of these sources (stamp $stamp): no pip install"
 else
   rm -f "$stamp"
-  step "installing pyctrl and its dependencies into $VENV (pip install '.[test,plot]': the first time about 0.9 GB from PyPI and a compile of the C parts, 3-10 min; pip prints each package)"
+  step "installing pyctrl and its dependencies into $VENV (pip install '.[test,plot]': the first time 68 packages, 230 MB from PyPI, 0.9 GB in the venv, and a compile of the C parts, 2-10 min; pip prints each package)"
   "$VENV/bin/python" -m pip install --disable-pip-version-check --progress-bar off "${PYCTRL_ROOT}[test,plot]"
   echo "$inputs" >"$stamp"
   step_done
