@@ -35,7 +35,6 @@
 #include <math.h>
 #include <pthread.h>
 #include <signal.h>
-#include <stdlib.h>
 #include <time.h>
 #include <unistd.h>
 #ifdef __linux__
@@ -63,11 +62,14 @@ static void sleep_seconds(double s)
     }
 }
 
+/* One watcher per process (static: nothing to free, nothing for a leak checker). */
+static watch the_watch;
+static pid_t watching_pid; /* the process whose thread it is: a fork child has none */
+
 static void *watch_parent(void *arg)
 {
-    watch w = *(watch *)arg;
+    watch w = *(const watch *)arg;
     struct timespec poll_ts;
-    free(arg);
     while (getppid() == w.parent) {
         poll_ts.tv_sec = 0;
         poll_ts.tv_nsec = POLL_NS;
@@ -88,7 +90,6 @@ int pyctrl_sim_die_with_parent(long parent, double grace_s, int pdeathsig)
     pthread_t thread;
     pthread_attr_t attr;
     sigset_t all, old;
-    watch *w;
     int pdeathsig_set = 0, rc;
 
     if (!isfinite(grace_s) || grace_s < 0.0) {
@@ -105,27 +106,25 @@ int pyctrl_sim_die_with_parent(long parent, double grace_s, int pdeathsig)
     if ((long)getppid() != parent) {
         return 1;
     }
-    w = malloc(sizeof *w);
-    if (w == NULL) {
-        return -1;
+    if (watching_pid == getpid()) {
+        return 0; /* a second call in this process: its watcher goes on */
     }
-    w->parent = (pid_t)parent;
-    w->grace_s = grace_s;
-    w->pdeathsig_set = pdeathsig_set;
+    the_watch.parent = (pid_t)parent;
+    the_watch.grace_s = grace_s;
+    the_watch.pdeathsig_set = pdeathsig_set;
     if (pthread_attr_init(&attr) != 0) {
-        free(w);
         return -1;
     }
     pthread_attr_setdetachstate(&attr, PTHREAD_CREATE_DETACHED);
     /* The thread inherits this mask: every signal goes to the other threads. */
     sigfillset(&all);
     pthread_sigmask(SIG_SETMASK, &all, &old);
-    rc = pthread_create(&thread, &attr, watch_parent, w);
+    rc = pthread_create(&thread, &attr, watch_parent, &the_watch);
     pthread_sigmask(SIG_SETMASK, &old, NULL);
     pthread_attr_destroy(&attr);
     if (rc != 0) {
-        free(w);
         return -1;
     }
+    watching_pid = getpid();
     return 0;
 }
