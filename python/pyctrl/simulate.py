@@ -54,6 +54,7 @@ typedef struct pyctrl_sim_progress {
 } pyctrl_sim_progress;
 void pyctrl_sim_set_progress(pyctrl_sim_progress *progress);
 long pyctrl_sim_recover_output(const char *output, long pid, double *t_last);
+int pyctrl_sim_die_with_parent(long parent, double grace_s, int pdeathsig);
 """
 
 #: The integrators of pyctrl_sim_set_integrator() (csrc/include/pyctrl_sim.h).
