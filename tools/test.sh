@@ -61,6 +61,28 @@ else
   say "OpenModelica: no omc (no $omc_installer, none on PATH or in \$OPENMODELICAHOME/bin): its tests will skip"
 fi
 
+# fmusim (the FMI standard's reference importer) and the Modelica Buildings library, for
+# tests/test_fmusim.py and the Buildings drop-in's tests, from ../shared/tools when it is beside
+# the clone; otherwise the tests look for them themselves (PYCTRL_FMUSIM or PATH,
+# PYCTRL_BUILDINGS_DIR) and skip with the reason, unless PYCTRL_REQUIRE_FMUSIM=1 or
+# PYCTRL_REQUIRE_OPENMODELICA=1 (.ci/run) makes that a failure.
+fmusim_installer="$(dirname "$PYCTRL_ROOT")/shared/tools/fmusim/install.sh"
+install_fmusim() {
+  PYCTRL_FMUSIM="$(bash "$fmusim_installer" "$PYCTRL_ROOT/build/fmusim")/bin/fmusim"
+  export PYCTRL_FMUSIM
+}
+if [ -z "${PYCTRL_FMUSIM:-}" ] && [ -f "$fmusim_installer" ]; then
+  stage "fmusim install (build/fmusim)" install_fmusim
+fi
+buildings_installer="$(dirname "$PYCTRL_ROOT")/shared/tools/buildings/install.sh"
+install_buildings() {
+  PYCTRL_BUILDINGS_DIR=$(bash "$buildings_installer" "$PYCTRL_ROOT/build/buildings")
+  export PYCTRL_BUILDINGS_DIR
+}
+if [ -z "${PYCTRL_BUILDINGS_DIR:-}" ] && [ -f "$buildings_installer" ]; then
+  stage "Modelica Buildings library install (build/buildings)" install_buildings
+fi
+
 run_ctest() { (cd "$PYCTRL_ROOT/build" && ctest --output-on-failure --no-tests=error); }
 stage "ctest (C tests)" run_ctest
 cd "$PYCTRL_ROOT"

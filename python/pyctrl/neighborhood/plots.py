@@ -140,16 +140,20 @@ def plot_loss_benefit_stats(summary, out, seeds, suffix=""):
         lo, hi = min(0.0, *vals), max(0.5, *vals)
         pad = 0.08 * (hi - lo)
         ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], color="0.6", lw=1, ls="--", label="status quo")
-        seen = set()
+        seen = {}
         labels = []
         for e in pts:
             c = "black" if e["reference"] else _COLOURS.get(e["strategy"], "tab:purple")
             lab = e["strategy"] if e["strategy"] not in seen else None
-            seen.add(e["strategy"])
+            # The members of a family often lie within a marker of each other: the first is a
+            # filled dot, each next one a ring 2.5 pt wider, drawn under it, so that points on
+            # top of each other show as concentric rings (none hides another; none is moved).
+            i = seen[e["strategy"]] = seen.get(e["strategy"], -1) + 1
             xe = None if e["x_half"] is None else 100 * e["x_half"]
             ye = None if e["y_half"] is None else 100 * e["y_half"]
-            ax.errorbar(100 * e["x"], 100 * e["y"], xerr=xe, yerr=ye, fmt="o", ms=6, color=c, ecolor=c,
-                        elinewidth=0.8, capsize=2, alpha=0.9, label=lab, zorder=3)
+            ax.errorbar(100 * e["x"], 100 * e["y"], xerr=xe, yerr=ye, fmt="o", ms=5 + 2.5 * i, color=c, ecolor=c,
+                        mfc=c if i == 0 else "none", mew=1.0, elinewidth=0.8, capsize=2, alpha=0.9, label=lab,
+                        zorder=5 if e["reference"] else 4 - 0.1 * i)
             text = ""
             if e.get("number") is not None and not e["reference"]:
                 text = e["label"].split(" ", 1)[1].split("=", 1)[1] if len(e["members"]) > 1 else f"{e['number']:g}"
@@ -160,8 +164,9 @@ def plot_loss_benefit_stats(summary, out, seeds, suffix=""):
                 labels.append((100 * e["x"], 100 * e["y"], text.strip(), c))
         ax.set_xlabel("x: relative increase of electricity use (% of reference use)")
         ax.set_ylabel("y: reduction of curtailment + ohmic losses (% of ref. use)")
-        ax.set_title(f"{period}: mean over {len(seeds)} seeds, 95 % t-intervals\n"
-                     "[...]: the same cut as a share of the reference's losses, not y", fontsize=10)
+        ax.set_title(f"{period}: mean over {len(seeds)} seeds, 95 % t-intervals; a family's members as dot and\n"
+                     "wider rings (lowest dT or k the dot); [...]: the cut as a share of the reference's losses, not y",
+                     fontsize=9)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="best")
         rest = [e for e in pts if not e["reference"]]

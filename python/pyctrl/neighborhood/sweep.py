@@ -1570,8 +1570,12 @@ def place_labels(ax, items, fontsize):
                 break
         _, dx, dy, box = best
         placed.append(box)
+        # A label pushed away from its point gets a hairline back to it, so that it still
+        # names one point among its neighbours.
+        far = dx * dx + dy * dy > 18 * 18
         ax.annotate(text, (x, y), textcoords="offset points", xytext=(dx, dy), fontsize=fontsize, color=colour,
-                    ha="left" if dx >= 0 else "right", va="bottom")
+                    ha="left" if dx >= 0 else "right", va="bottom",
+                    arrowprops=dict(arrowstyle="-", lw=0.5, color=colour, shrinkA=0, shrinkB=3) if far else None)
 
 
 def _loss_share_axis(ax, pts):
