@@ -1119,7 +1119,7 @@ def _execute(cases, periods, out, seeds, weather, plant, warmup_days, window_hou
             periods_of.setdefault(s, {})[period] = None
         t_prep = time.monotonic()
         _tell(progress, f"scenarios of {len(periods)} window(s) x {len(seeds)} seed(s): "
-                        "checked or made (seconds when cached; PV sizing about a minute per new seed and weather)")
+                        "checked or made (seconds when cached; the PV sizing about 10 s more per new seed and weather)")
         scenarios = _prepare(seeds, {s: list(v) for s, v in periods_of.items()}, out / "scenarios", weather,
                              {}, workers if client is None else 1, warmup_days, plant, stop)
         _tell(progress, f"scenarios ready in {time.monotonic() - t_prep:.0f} s")
